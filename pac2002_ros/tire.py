@@ -1,0 +1,298 @@
+"""A PAC2002 tire set for N wheels in the time domain: kinematics, vertical load, transient
+states (the local solver) and the wrench at the wheel centre.
+
+    tire = Tire(path, sides=["left", "right", "left", "right"])
+    out = tire.step(WheelInput(...), dt)       # dt from the caller's stamps, never a clock
+
+Wheels are evaluated one by one with Python floats (xp.SCALAR): for a handful of wheels that
+is several times faster than numpy's per-call overhead. Kinematics and the wrench transform
+are vectorised over the wheels.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import kinematics as kin
+from . import magic_formula as mf
+from .params import SCALING_FACTORS, TireParams, load_tire
+from .steady_state import default_pressure, evaluate, limits
+from .transient import LinearState
+from .vertical import Vertical
+from .xp import SCALAR
+
+V_MIN = 0.1          # [m/s] slip denominators never smaller than this
+
+
+@dataclass
+class WheelInput:
+    """State of N wheel bodies and the road under each, in one world frame (SI).
+
+    orientation: ROS quaternion (x, y, z, w) of the wheel body (its y axis is the spin axis).
+    velocity / angular_velocity: absolute, in the world frame. road_point, road_normal: the
+    local road plane. mu: road friction scale (multiplies LMUX and LMUY). valid: rows the
+    caller already knows to be unusable (they produce zero output)."""
+    position: np.ndarray
+    orientation: np.ndarray
+    velocity: np.ndarray
+    angular_velocity: np.ndarray
+    road_point: np.ndarray
+    road_normal: np.ndarray
+    mu: np.ndarray | None = None
+    valid: np.ndarray | None = None
+
+
+@dataclass
+class TireOutput:
+    """force, torque: (N,3) world frame, road on wheel, torque about the wheel centre.
+    Fx..Mz: (N,) TYDEX W-axis at the contact point. Slip quantities: kappa, alpha, gamma,
+    phi, Vx, Re, rho and the practical slips kappa_t, alpha_t the forces were computed with."""
+    force: np.ndarray
+    torque: np.ndarray
+    Fx: np.ndarray
+    Fy: np.ndarray
+    Fz: np.ndarray
+    Mx: np.ndarray
+    My: np.ndarray
+    Mz: np.ndarray
+    kappa: np.ndarray
+    alpha: np.ndarray
+    gamma: np.ndarray
+    phi: np.ndarray
+    Vx: np.ndarray
+    Re: np.ndarray
+    rho: np.ndarray
+    kappa_t: np.ndarray
+    alpha_t: np.ndarray
+    in_contact: np.ndarray
+    ok: np.ndarray
+    clipped: np.ndarray
+    contact_point: np.ndarray
+
+
+ROW_FIELDS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "kappa", "alpha", "gamma", "phi", "Vx",
+              "Re", "rho", "kappa_t", "alpha_t")
+
+
+@dataclass
+class WheelForces:
+    """One wheel's result of `Tire.contact_step` (W-axis, floats)."""
+    Fx: float = 0.0
+    Fy: float = 0.0
+    Fz: float = 0.0
+    Mx: float = 0.0
+    My: float = 0.0
+    Mz: float = 0.0
+    kappa: float = 0.0
+    alpha: float = 0.0
+    gamma: float = 0.0
+    phi: float = 0.0
+    Vx: float = 0.0
+    Re: float = 0.0
+    rho: float = 0.0
+    kappa_t: float = 0.0
+    alpha_t: float = 0.0
+    clipped: int = 0
+
+
+@dataclass
+class Stats:
+    steps: int = 0
+    resets: int = 0            # states re-initialised (first step, dt <= 0, dt > max_dt, reset())
+    invalid: int = 0           # wheel evaluations with unusable input (zero output)
+    airborne: int = 0          # wheel evaluations without road contact
+    clipped: int = 0           # wheel evaluations with an input clipped to a validity range
+    warnings: list = field(default_factory=list)
+
+
+class Tire:
+    """N wheels sharing one property file; each wheel has its mounting side and its states."""
+
+    def __init__(self, source, sides=("left",), use_mode: int | None = None,
+                 max_dt: float = 0.1, pressure: float | None = None):
+        self.sides = [s.lower() for s in sides]
+        self.n = len(self.sides)
+        self._params = {}
+        for side in sorted(set(self.sides)):
+            tp = source if isinstance(source, TireParams) and source.side == side else None
+            if tp is None:
+                path = source.path if isinstance(source, TireParams) else source
+                tp = load_tire(path, side=side, use_mode=use_mode)
+            self._params[side] = tp
+        tp0 = self._params[self.sides[0]]
+        self.use_mode = tp0.use_mode
+        self.digit = self.use_mode % 10
+        self.transient = self.use_mode >= 10
+        if self.use_mode >= 20:
+            # The contact-mass model (21-25) is not implemented yet: its slips run through the
+            # linear relaxation model (docs/transient.md).
+            pass
+        self.max_dt = float(max_dt)
+        self.vertical = {side: Vertical(tp) for side, tp in self._params.items()}
+        self._scaling = dict(tp0.scaling)
+        self._pending: dict[str, float] = {}
+        self.pressure = default_pressure(tp0.p) if pressure is None else float(pressure)
+        self._mu = np.ones(self.n)
+        self._wheel_P = [None] * self.n
+        self._states = [LinearState() for _ in range(self.n)]
+        self._prev_F = [(0.0, 0.0)] * self.n
+        self._initialised = False
+        self.stats = Stats()
+        self._rebuild_wheel_params()
+
+    # -- parameters -------------------------------------------------------------------
+    @property
+    def scaling(self) -> dict[str, float]:
+        return dict(self._scaling, **self._pending)
+
+    def params(self, wheel: int = 0) -> TireParams:
+        return self._params[self.sides[wheel]]
+
+    def set_scaling(self, **factors: float):
+        """Queue scaling-factor changes; they take effect together at the next step."""
+        for k, v in factors.items():
+            if k not in SCALING_FACTORS:
+                raise KeyError(f"not a scaling factor: {k}")
+            v = float(v)
+            if not math.isfinite(v):
+                raise ValueError(f"scaling factor {k} must be finite")
+            self._pending[k] = v
+
+    def set_pressure(self, pressure: float):
+        pressure = float(pressure)
+        if not (math.isfinite(pressure) and pressure > 0.0):
+            raise ValueError("inflation pressure must be a finite value > 0 Pa")
+        self.pressure = pressure
+
+    def reset(self):
+        """Forget the transient states: the next step re-initialises them at steady state."""
+        self._initialised = False
+
+    def _apply_pending(self, mu):
+        changed = bool(self._pending)
+        if changed:
+            self._scaling.update(self._pending)
+            self._pending.clear()
+        if mu is not None:
+            mu = np.asarray(mu, float).reshape(-1)
+            mu = np.where(np.isfinite(mu) & (mu >= 0.0), mu, 1.0)
+            if not np.array_equal(mu, self._mu):
+                self._mu = np.broadcast_to(mu, (self.n,)).copy()
+                changed = True
+        if changed:
+            self._rebuild_wheel_params()
+
+    def _rebuild_wheel_params(self):
+        for i, side in enumerate(self.sides):
+            P = dict(self._params[side].p)
+            P.update(self._scaling)
+            P["LMUX"] *= float(self._mu[i])
+            P["LMUY"] *= float(self._mu[i])
+            self._wheel_P[i] = P
+
+    # -- stepping ---------------------------------------------------------------------
+    def step(self, inp: WheelInput, dt: float) -> TireOutput:
+        """Advance all wheels by dt [s] (from message stamps) and return their forces."""
+        self._apply_pending(inp.mu)
+        ck = kin.contact_kinematics(inp.position, inp.orientation, inp.velocity,
+                                    inp.angular_velocity, inp.road_point, inp.road_normal)
+        ok = ck.valid.copy()
+        if inp.valid is not None:
+            ok &= np.asarray(inp.valid, bool)
+        dt = self._check_dt(dt)
+        rows = []
+        for i in range(self.n):
+            if not ok[i]:
+                self.stats.invalid += 1
+                rows.append(WheelForces())
+                continue
+            rows.append(self.contact_step(i, float(ck.Rl[i]), float(ck.rho_dot[i]),
+                                          float(ck.Omega[i]), float(ck.Vx[i]), float(ck.Vy[i]),
+                                          float(ck.psi_dot[i]), float(ck.gamma[i]), dt))
+        self._initialised = True
+        self.stats.steps += 1
+        cols = {f: np.array([getattr(r, f) for r in rows]) for f in ROW_FIELDS}
+        force, torque = kin.wrench_at_centre(ck, np.asarray(inp.position, float).reshape(-1, 3),
+                                             cols["Fx"], cols["Fy"], cols["Fz"],
+                                             cols["Mx"], cols["My"], cols["Mz"])
+        force[~ok] = 0.0
+        torque[~ok] = 0.0
+        return TireOutput(force=force, torque=torque, in_contact=cols["Fz"] > 0.0, ok=ok,
+                          clipped=np.array([r.clipped for r in rows]),
+                          contact_point=np.where(ok[:, None], ck.C, 0.0), **cols)
+
+    def _check_dt(self, dt) -> float:
+        dt = float(dt)
+        if not self._initialised:
+            self.stats.resets += 1
+            return 0.0
+        if not (math.isfinite(dt) and 0.0 < dt <= self.max_dt):
+            self.stats.resets += 1
+            self.stats.warnings.append(f"dt = {dt!r} s outside (0, {self.max_dt}]: states re-initialised")
+            del self.stats.warnings[:-20]
+            self._initialised = False
+            return 0.0
+        return dt
+
+    def contact_step(self, i: int, Rl, rho_dot, Omega, Vx, Vy, psi_dot, gamma, dt,
+                     Fz_given: float | None = None) -> WheelForces:
+        """One wheel: vertical load (or the prescribed Fz_given), slips, states, forces.
+        dt = 0 initialises the states at the steady state of this input."""
+        side = self.sides[i]
+        tp, vert, P = self._params[side], self.vertical[side], self._wheel_P[i]
+        state = self._states[i]
+        rho = vert.deflection(Rl, Omega)
+        if Fz_given is None:
+            if rho <= 0.0:
+                self.stats.airborne += 1
+                state.relax_to_zero()
+                self._prev_F[i] = (0.0, 0.0)
+                return WheelForces(gamma=gamma, Vx=Vx, rho=rho, Re=vert.free_radius(Omega))
+            Fx_prev, Fy_prev = self._prev_F[i]
+            Fz = vert.tire_load(rho, rho_dot, Omega, Fx_prev, Fy_prev, gamma, self._dpi(P))
+            Fz_rim, Mx_rim = vert.bottoming(rho, gamma)
+        else:
+            Fz, Fz_rim, Mx_rim = Fz_given, 0.0, 0.0
+        Re = vert.effective_rolling_radius(rho, Omega)
+        Vsx, Vsy = Vx - Omega * Re, Vy                                     # (1), (2)
+        speed = max(abs(Vx), V_MIN)
+        Vx_g = -speed if Vx < 0.0 else speed
+        kappa, alpha = -Vsx / Vx_g, math.atan(Vsy / speed)                 # (3), (4)
+        eps_gamma = P["PECP1"] * (1.0 + P["PECP2"] * (Fz - P["FNOMIN"] * P["LFZO"]) / (P["FNOMIN"] * P["LFZO"]))
+        phi = (psi_dot + (1.0 - eps_gamma) * Omega * math.sin(gamma)) / Vx_g   # (6)/(7), ISO
+        kappa_t, alpha_t, dv_dt = kappa, alpha, 0.0
+        if self.transient and Fz > 0.0:
+            sk, sa = self._relaxation(tp, P, Fz, gamma)
+            if dt <= 0.0:
+                state.steady(Vx, Vsx, Vsy, sk, sa, V_MIN)
+                kappa_t, alpha_t = state.slips(Vx, sk, sa)
+            else:
+                (kappa_t, alpha_t), dv_dt = state.advance(Vx, Vsx, Vsy, sk, sa, dt)
+        Fx, Fy, Mx, My, Mz, *_ = evaluate(tp, P, Fz, kappa_t, alpha_t, gamma, Vx, phi,
+                                          self.pressure, self.digit, SCALAR, transient=self.transient)
+        if self.transient:
+            # (200)-(203): gyroscopic couple, with cos[arctan(Br alpha_r,eq)] = 1 (202)
+            Mz += P["QTZ1"] * P["LGYR"] * P["MBELT"] * Omega * Re * dv_dt
+        clipped = self._clipped(tp, Fz, kappa_t, alpha_t, gamma)
+        self._prev_F[i] = (Fx, Fy)
+        return WheelForces(Fx, Fy, Fz + Fz_rim, Mx + Mx_rim, My, Mz, kappa, alpha, gamma, phi,
+                           Vx, Re, rho, kappa_t, alpha_t, clipped)
+
+    def _dpi(self, P) -> float:
+        p0 = P.get("IP_NOM", 0.0) * P["LIP"]
+        return (self.pressure - p0) / p0 if p0 > 0.0 else 0.0
+
+    def _relaxation(self, tp, P, Fz, gamma):
+        *_, gmin, gmax, fzmin, fzmax = limits(tp)
+        Fz_c = min(max(Fz, fzmin, 1e-9), fzmax)
+        L = mf.load_terms(P, Fz_c, self.pressure)
+        return mf.relaxation_lengths(P, L, min(max(gamma, gmin), gmax), SCALAR)
+
+    def _clipped(self, tp, Fz, kappa, alpha, gamma) -> int:
+        kmin, kmax, amin, amax, gmin, gmax, fzmin, fzmax = limits(tp)
+        c = not (kmin <= kappa <= kmax and amin <= alpha <= amax and gmin <= gamma <= gmax
+                 and (Fz <= 0.0 or fzmin <= Fz <= fzmax))
+        self.stats.clipped += c
+        return int(c)

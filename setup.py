@@ -1,0 +1,37 @@
+"""ament_python package definition (also works with plain pip)."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "pac2002_ros"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(include=["pac2002_ros", "pac2002_ros.*", "msg_adapters", "msg_adapters.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", sorted(glob("config/*"))),
+        (f"share/{PACKAGE}/launch", sorted(glob("launch/*.py"))),
+    ],
+    install_requires=["setuptools", "numpy", "scipy"],
+    extras_require={
+        "test": ["pytest"],
+        "ros": ["rosbags"],
+        "plot": ["matplotlib"],
+    },
+    zip_safe=True,
+    maintainer="pac2002_ros developers",
+    maintainer_email="dev@pac2002-ros.invalid",
+    description="PAC2002 Magic-Formula tire model served as a ROS 2 node",
+    license="Apache-2.0",
+    tests_require=["pytest"],
+    entry_points={
+        "console_scripts": [
+            "pac2002-eval = pac2002_ros.cli.eval_cli:main",
+            "pac2002-check = pac2002_ros.cli.check_cli:main",
+            "pac2002-demo = pac2002_ros.cli.demo_cli:main",
+        ],
+    },
+)
