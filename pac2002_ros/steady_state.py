@@ -1,8 +1,9 @@
 """Steady-state evaluation: validity clipping, USE_MODE output selection, low speed, reverse.
 
 `steady_state(tp, Fz, kappa, alpha, gamma, Vx, phi, pressure)` broadcasts numpy inputs and
-returns a `SteadyState` of arrays (TYDEX W-axis, ISO, SI). `evaluate_point` is the same for
-Python floats (used per wheel where numpy's call overhead would dominate).
+returns a `SteadyState` of arrays (TYDEX W-axis, ISO, SI). `evaluate` is the one pipeline
+behind it, for numpy arrays (xp.NP) and for Python floats (xp.SCALAR: a few points, and the
+time-domain tire, where numpy's per-call overhead would dominate).
 """
 from __future__ import annotations
 
@@ -191,15 +192,32 @@ def steady_state(tp: TireParams, Fz, kappa, alpha, gamma=0.0, Vx=None, phi=0.0,
     mode = abs(tp.use_mode if use_mode is None else int(use_mode))
     digit = mode % 10
     counts = clip_counts(tp, Fz, kappa, alpha, gamma)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        Fx, Fy, Mx, My, Mz, Kx, Ky, mux, muy, t, Mzr = evaluate(
-            tp, P, Fz, kappa, alpha, gamma, Vx, phi, pressure, digit, NP, scale_low_speed=mode < 10)
-        Fz_c = np.clip(Fz, max(limits(tp)[6], 1e-9), limits(tp)[7])
-        sk, sa = mf.relaxation_lengths(P, mf.load_terms(P, Fz_c, pressure),
-                                       np.clip(gamma, *limits(tp)[4:6]), NP)
-    return SteadyState(Fx=Fx, Fy=Fy, Mx=Mx, My=My, Mz=Mz, Kx=Kx, Ky=Ky, mux=mux, muy=muy,
-                       t=t, Mzr=Mzr, sigma_kappa=sk, sigma_alpha=sa,
-                       n_clipped=counts.pop("any"), clipped=counts)
+    if Fz.size <= SCALAR_MAX_POINTS:
+        # a few points: the float path is several times faster than numpy's call overhead
+        rows = [_point(tp, P, *(float(a.flat[j]) for a in arrays), digit, mode)
+                for j in range(Fz.size)]
+        cols = [np.array([r[k] for r in rows], float).reshape(Fz.shape) for k in range(13)]
+    else:
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            cols = list(evaluate(tp, P, Fz, kappa, alpha, gamma, Vx, phi, pressure, digit, NP,
+                                 scale_low_speed=mode < 10))
+            cols += list(_relaxation(tp, P, Fz, gamma, pressure, NP))
+    return SteadyState(*cols, n_clipped=counts.pop("any"), clipped=counts)
+
+
+SCALAR_MAX_POINTS = 16
+
+
+def _relaxation(tp, P, Fz, gamma, pressure, xp):
+    *_, gmin, gmax, fzmin, fzmax = limits(tp)
+    Fz_c = xp.clip(Fz, max(fzmin, 1e-9), fzmax)
+    return mf.relaxation_lengths(P, mf.load_terms(P, Fz_c, pressure), xp.clip(gamma, gmin, gmax), xp)
+
+
+def _point(tp, P, Fz, kappa, alpha, gamma, Vx, phi, pressure, digit, mode):
+    return (*evaluate(tp, P, Fz, kappa, alpha, gamma, Vx, phi, pressure, digit, SCALAR,
+                      scale_low_speed=mode < 10),
+            *_relaxation(tp, P, Fz, gamma, pressure, SCALAR))
 
 
 def default_pressure(P) -> float:

@@ -1,0 +1,1 @@
+"""Command-line tools of pac2002_ros (no ROS imports)."""
