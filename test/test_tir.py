@@ -12,7 +12,7 @@ import pytest
 from pac2002_ros import units
 from pac2002_ros.tir import TirError, TirFile, is_numeric_key, parse_tir_text, read_tir
 
-SHARED = Path("/work/shared/tir")
+SHARED = Path(__file__).resolve().parents[2] / "shared" / "tir"   # ../shared beside the repo
 FILES = sorted(SHARED.glob("*.tir")) if SHARED.is_dir() else []
 needs_shared = pytest.mark.skipif(not SHARED.is_dir(), reason="/work/shared/tir is absent")
 

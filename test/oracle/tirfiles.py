@@ -1,6 +1,7 @@
 """Where the tests find their .tir files.
 
-The shared test data lives in /work/shared/tir (override with PAC2002_TIR_DIR).  On a
+The shared test data lives in ../shared/tir beside the repository (CI lays shared/ there;
+on the developers' machines that is /work/shared/tir; override with PAC2002_TIR_DIR).  On a
 machine without it (a clean CI clone) the two seed files shipped in config/ are used:
 they are byte-identical copies of seed_235_60R16.tir and seed_205_55R16_belt.tir.
 """
@@ -8,7 +9,7 @@ import os
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
-SHARED_DIR = Path(os.environ.get("PAC2002_TIR_DIR", "/work/shared/tir"))
+SHARED_DIR = Path(os.environ.get("PAC2002_TIR_DIR", REPO.parent / "shared" / "tir"))
 
 # shared name -> copy shipped in the repository
 _SHIPPED = {
