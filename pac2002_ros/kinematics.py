@@ -68,6 +68,13 @@ def _dot(a, b):
     return np.einsum("...i,...i->...", a, b)
 
 
+def _cross(a, b):
+    """Row-wise cross product of (N,3) arrays (np.cross costs several times more here)."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
 def _unit(a):
     """(unit vector, norm); scaled first so huge/tiny finite vectors neither overflow nor
     underflow; a zero vector stays zero (the caller substitutes)."""
@@ -168,15 +175,15 @@ def contact_kinematics(position, orientation, velocity, angular_velocity, road_p
     ez[bad_n] = (0.0, 0.0, 1.0)
     valid &= ~bad_n
     spin, _ = _unit(R[:, :, 1])
-    ex, cos_g = _unit(np.cross(spin, ez))
+    ex, cos_g = _unit(_cross(spin, ez))
     flat = cos_g < COS_GAMMA_MIN
     if np.any(flat):                      # placeholder: any unit vector in the road plane
         a = np.where(np.abs(ez[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
         ex_fb, _ = _unit(a - _dot(a, ez)[:, None] * ez)
         ex = np.where(flat[:, None], ex_fb, ex)
     valid &= ~flat
-    ey = np.cross(ez, ex)
-    radial = np.cross(spin, ex)
+    ey = _cross(ez, ex)
+    radial = _cross(spin, ex)
     gamma = np.arcsin(np.clip(_dot(spin, ez), -1.0, 1.0))
     down = _dot(radial, ez)                                  # = -cos(gamma)
     down = np.where(np.abs(down) < COS_GAMMA_MIN, -1.0, down)
@@ -187,7 +194,7 @@ def contact_kinematics(position, orientation, velocity, angular_velocity, road_p
         # --- velocities
         Omega = _dot(omega, spin)
         omega_c = omega - Omega[:, None] * spin
-        v_C = vel + np.cross(omega_c, C - pos) - v_road
+        v_C = vel + _cross(omega_c, C - pos) - v_road
         Vz_centre = _dot(vel - v_road, ez)
         out = dict(ex=ex, ey=ey, ez=ez, spin_axis=spin, radial=radial, C=C, Rl=Rl, gamma=gamma,
                    Vx=_dot(v_C, ex), Vy=_dot(v_C, ey), Vz_centre=Vz_centre,
@@ -227,13 +234,13 @@ def wrench_at_centre(ck: ContactKinematics, centre, Fx, Fy, Fz, Mx, My, Mz):
         return (np.asarray(a, float)[..., None] * ck.ex + np.asarray(b, float)[..., None] * ck.ey
                 + np.asarray(c, float)[..., None] * ck.ez)
     F = along(Fx, Fy, Fz)
-    return F, along(Mx, My, Mz) + np.cross(ck.C - np.asarray(centre, float), F)
+    return F, along(Mx, My, Mz) + _cross(ck.C - np.asarray(centre, float), F)
 
 
 def c_axis(ck: ContactKinematics):
     """C-axis frame (N,3,3) in the world, columns x_c = ex (in road and wheel plane),
     y_c = spin axis, z_c = x_c x y_c; its origin is the wheel centre."""
-    return np.stack([ck.ex, ck.spin_axis, np.cross(ck.ex, ck.spin_axis)], axis=-1)
+    return np.stack([ck.ex, ck.spin_axis, _cross(ck.ex, ck.spin_axis)], axis=-1)
 
 
 def to_frame(R, v):
