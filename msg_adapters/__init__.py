@@ -1,0 +1,58 @@
+"""ROS message adapters for the PAC2002 node: the only code that knows message layouts.
+
+Pure functions (no node, no graph); they need only the Python message packages.
+All model quantities are SI and ISO/REP 103 oriented (x forward, y left, z up).
+
+Inputs (`inputs.py`)
+--------------------
+odometry_to_state(msg: nav_msgs/Odometry, twist_in_child_frame=True) -> BodyState
+    BodyState = (position(3,), orientation(4,) xyzw, velocity(3,), angular_velocity(3,),
+                 stamp [s], frame_id, ok, reason), a NamedTuple.
+    The Odometry describes the wheel BODY (its y axis is the spin axis): pose = wheel centre
+    and body orientation in header.frame_id ("world"); twist in child_frame_id (nav_msgs
+    definition: the body frame) -> rotated into header.frame_id by the pose orientation.
+    twist_in_child_frame=False: the twist is already in header.frame_id.
+    ok=False (with a reason, placeholders in the arrays) for NaN/inf in pose or twist and for
+    a zero/unnormalised quaternion (| |q| - 1 | > 1e-3).
+multidof_to_states(msg: sensor_msgs/MultiDOFJointState, twist_in_child_frame=True)
+    -> {joint name (= wheel name): BodyState}. transforms[i] = body pose in header.frame_id;
+    twist[i] = body twist, by default in the wheel body frame (same option as above).
+road_from_pose(msg: geometry_msgs/PoseStamped) -> RoadPlane(point(3,), normal(3,), ok, reason)
+    point = position, normal = z axis of the orientation, in header.frame_id.
+roads_from_multidof(msg) / road_from_transform(tf): the same from MultiDOFJointState transforms.
+flat_road(height=0.0) -> RoadPlane of the plane z = height, normal +z.
+header_info(msg) -> (stamp in integer ns, frame_id); stamp_to_ns(time) -> int ns.
+
+Outputs (`outputs.py`); every builder returns Built(msg, n_replaced)
+--------------------------------------------------------------------
+Non-finite numbers are written as 0.0 and counted in n_replaced (> 0: the flag): NaN never
+goes on the wire.
+wrench_stamped(stamp, frame_id, force, torque) -> geometry_msgs/WrenchStamped.
+contact_wrench_stamped(stamp, frame_id, Fx, Fy, Fz, Mx, My, Mz) -> WrenchStamped with
+    force = (Fx, Fy, Fz), torque = (Mx, My, Mz) in the TYDEX W-axis frame at the contact point.
+slip_state_array(values) -> std_msgs/Float64MultiArray for PlotJuggler:
+    data = [kappa, alpha, gamma, phi, Fz, Vx, Re, rho, kappa_t, alpha_t, in_contact]
+    layout.dim[0].label = "kappa,alpha,gamma,phi,Fz,Vx,Re,rho,kappa_t,alpha_t,in_contact",
+    layout.dim[0].size = layout.dim[0].stride = 11, layout.data_offset = 0.
+    Units: kappa [-], alpha, gamma [rad], phi [1/m], Fz [N], Vx [m/s], Re, rho [m],
+    kappa_t [-], alpha_t [rad] (transient practical slips), in_contact 1.0 / 0.0.
+    (Float64MultiArray has no header: tools plot it against receive time.)
+diagnostic_array(stamp, per_wheel_stats, node_stats=None) -> diagnostic_msgs/DiagnosticArray:
+    one DiagnosticStatus per wheel ('pac2002: wheel <name>', hardware_id <name>) whose values
+    are the stats dict's entries; WARN when the window's `rejected` or `nonfinite_replaced`
+    counter is non-zero, STALE when `inputs` is 0, OK otherwise.
+stamp arguments: builtin_interfaces/Time or integer nanoseconds.
+"""
+from .inputs import (BodyState, RoadPlane, flat_road, header_info, multidof_to_states,
+                     odometry_to_state, road_from_pose, road_from_transform, roads_from_multidof,
+                     rotate, stamp_to_ns, stamp_to_sec)
+from .outputs import (SLIP_FIELDS, SLIP_LABEL, Built, contact_wrench_stamped, diagnostic_array,
+                      slip_state_array, slip_state_fields, to_time, wrench_stamped)
+
+__all__ = [
+    "BodyState", "Built", "RoadPlane", "SLIP_FIELDS", "SLIP_LABEL", "contact_wrench_stamped",
+    "diagnostic_array", "flat_road", "header_info", "multidof_to_states", "odometry_to_state",
+    "road_from_pose", "road_from_transform", "roads_from_multidof", "rotate",
+    "slip_state_array", "slip_state_fields", "stamp_to_ns", "stamp_to_sec", "to_time",
+    "wrench_stamped",
+]
