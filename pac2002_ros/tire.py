@@ -124,11 +124,9 @@ class Tire:
         tp0 = self._params[self.sides[0]]
         self.use_mode = tp0.use_mode
         self.digit = self.use_mode % 10
+        # 11-25 relax their slips; the contact-mass model of 21-25 is not implemented yet,
+        # so those modes use the linear relaxation model too (docs/decisions.md).
         self.transient = self.use_mode >= 10
-        if self.use_mode >= 20:
-            # The contact-mass model (21-25) is not implemented yet: its slips run through the
-            # linear relaxation model (docs/transient.md).
-            pass
         self.max_dt = float(max_dt)
         self.vertical = {side: Vertical(tp) for side, tp in self._params.items()}
         self._scaling = dict(tp0.scaling)
