@@ -32,6 +32,7 @@ setup(
             "pac2002-eval = pac2002_ros.cli.eval_cli:main",
             "pac2002-check = pac2002_ros.cli.check_cli:main",
             "pac2002-demo = pac2002_ros.cli.demo_cli:main",
+            "pac2002_node = pac2002_ros.node:main",
         ],
     },
 )

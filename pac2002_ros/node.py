@@ -52,7 +52,6 @@ import re
 import sys
 import threading
 import time
-from dataclasses import asdict, is_dataclass
 
 import numpy as np
 import rclpy
@@ -77,6 +76,9 @@ from .tire import Tire, WheelInput
 NODE_NAME = "pac2002"
 DEFAULT_WHEELS = ["fl", "fr", "rl", "rr"]
 LAYOUTS = ("per_wheel", "aggregated")
+STAMP_REPEATS = "stamp repeats the previous one"
+STAMP_BACKWARDS = "stamp went backwards"
+VALID_USE_MODES = frozenset((0, 1, 2, 3, 4, 11, 12, 13, 14, 15, 21, 22, 23, 24, 25))
 PRESSURE_MAX = 1e7          # [Pa]
 FRICTION_MAX = 10.0
 
@@ -120,11 +122,10 @@ def _one_line(e: BaseException) -> str:
 
 
 def _stats_value(tire, key: str) -> int:
+    """A counter of tire.stats (a dict, or an object with attributes)."""
     s = tire.stats
     if isinstance(s, dict):
         return int(s.get(key, 0))
-    if is_dataclass(s):
-        return int(asdict(s).get(key, 0))
     return int(getattr(s, key, 0))
 
 
@@ -233,7 +234,11 @@ class Pac2002Node(Node):
         if len(sides) != len(wheels) or any(s not in ("left", "right") for s in sides):
             raise StartupError(f"parameter 'wheel_sides' must list 'left'/'right' once per "
                                f"wheel ({len(wheels)}), got {sides}")
-        use_mode = self._ro("use_mode", -1, "USE_MODE override; -1: the file's USE_MODE")
+        use_mode = self._ro("use_mode", -1, "USE_MODE override (0-4, 11-15, 21-25; negative: "
+                            "mirrored); -1: the file's USE_MODE")
+        if use_mode != -1 and abs(use_mode) not in VALID_USE_MODES:
+            raise StartupError(f"parameter 'use_mode' must be -1 (from the file) or one of 0-4, "
+                               f"11-15, 21-25 (negative: mirrored), got {use_mode}")
         layout = self._ro("input_layout", "per_wheel",
                           "'per_wheel' (wheels/<name>/odom) or 'aggregated' (wheel_states)")
         if layout not in LAYOUTS:
@@ -477,12 +482,12 @@ class Pac2002Node(Node):
         if last_ns is None:
             return ""
         if stamp_ns == last_ns:
-            return "stamp repeats the previous one"
+            return STAMP_REPEATS
         if stamp_ns < last_ns:
-            return "stamp went backwards"
+            return STAMP_BACKWARDS
         return ""
 
-    def _road_for(self, w: _Wheel, frame: str, road, road_frame) -> tuple[ma.RoadPlane, str]:
+    def _road_for(self, frame: str, road, road_frame) -> tuple[ma.RoadPlane, str]:
         if road is None:
             return self._flat, ""
         if road_frame and frame and road_frame != frame:
@@ -497,9 +502,9 @@ class Pac2002Node(Node):
             w.received(stamp_ns)
             st = ma.odometry_to_state(msg, self._twist_in_child)
             reason = st.reason if not st.ok else self._stamp_reason(w.last_ns, stamp_ns)
-            if reason == "stamp went backwards":
+            if reason == STAMP_BACKWARDS:
                 w.last_ns, w.reinit = stamp_ns, True
-            road, why = self._road_for(w, frame, w.road, w.road_frame)
+            road, why = self._road_for(frame, w.road, w.road_frame)
             reason = reason or why
             if reason:
                 w.reject(reason)
@@ -551,7 +556,7 @@ class Pac2002Node(Node):
                 if name not in self._index:
                     self._count_unknown(name, "wheel_states")
             stamp_reason = self._stamp_reason(self._agg_last_ns, stamp_ns)
-            if stamp_reason == "stamp went backwards":
+            if stamp_reason == STAMP_BACKWARDS:
                 self._agg_last_ns, self._agg_reinit = stamp_ns, True
             n = len(self._wheels)
             pos, vel, omg, rp = (np.zeros((n, 3)) for _ in range(4))
@@ -570,7 +575,7 @@ class Pac2002Node(Node):
                     reasons[i] = st.reason
                 else:
                     road, rframe = self._agg_roads.get(w.name, (None, ""))
-                    road, why = self._road_for(w, frame, road, rframe)
+                    road, why = self._road_for(frame, road, rframe)
                     reasons[i] = why
                     if not why:
                         pos[i], quat[i], vel[i], omg[i] = (st.position, st.orientation,
@@ -701,6 +706,17 @@ def make_executor(context=None):
         return SingleThreadedExecutor(context=context), "SingleThreadedExecutor"
 
 
+def spin(executor, context=None, poll_sec: float = 0.5):
+    """Run callbacks until the context shuts down (SIGINT/SIGTERM or rclpy.shutdown()).
+
+    A loop of spin_once(timeout) rather than executor.spin(): measured with rclpy 7.1.6 here,
+    EventsExecutor.spin() busy-waits (100 % of a core while idle) and does not return once
+    the context is shut down, whereas spin_once(timeout) idles at ~2 % and returns."""
+    context = context or rclpy.get_default_context()
+    while context.ok():
+        executor.spin_once(timeout_sec=poll_sec)
+
+
 def _fatal(text: str):
     print(f"pac2002_node: error: {text}", file=sys.stderr, flush=True)
 
@@ -748,7 +764,7 @@ def main(args=None) -> int:
         executor, name = make_executor()
         node.executor_name = name
         executor.add_node(node)
-        executor.spin()
+        spin(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -382,9 +382,15 @@ def test_aggregated_layout(ctx):
         np.testing.assert_allclose(vec(g.wrench["fl"][1].wrench.force), out.force[0],
                                    rtol=1e-9, atol=1e-9)
         assert np.all(vec(g.wrench["fr"][1].wrench.force) == 0.0)
+        # a stamp older than the last one: every wheel gets a zero wrench, nothing is stepped
+        pub.publish(_states_msg(6 * 10**9, [("fl", fl), ("fr", fr)]))
+        g.wait(lambda: len(g.wrench["fl"]) >= 3 and len(g.wrench["fr"]) >= 3)
+        assert all(np.all(vec(g.wrench[w][2].wrench.force) == 0.0) for w in ("fl", "fr"))
         st = g.node.wheel_stats()
-        assert st["fr"]["rejected_total"] == 1
-        assert st["fr"]["reasons"] == {"wheel missing from wheel_states": 1}
+        assert st["fl"]["reasons"] == {"stamp went backwards": 1}
+        assert st["fr"]["rejected_total"] == 2
+        assert st["fr"]["reasons"] == {"wheel missing from wheel_states": 1,
+                                       "stamp went backwards": 1}
         assert g.node.node_stats()["unknown_wheel_names_total"] == 1
     finally:
         g.close()
@@ -419,3 +425,46 @@ def test_startup_errors_exit_1_with_one_line(case, tmp_path):
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1, r.stderr
     assert lines[0].startswith("pac2002_node: error: ")
+
+
+# ---------------------------------------------------------------------------- config
+def test_config_yaml_lists_every_parameter_and_starts(ctx):
+    """config/pac2002.yaml names every node parameter and the node starts with it."""
+    import pathlib
+    yaml_path = pathlib.Path(__file__).resolve().parent.parent / "config" / "pac2002.yaml"
+    context = rclpy.Context()
+    rclpy.init(context=context, args=["--ros-args", "--params-file", str(yaml_path)])
+    try:
+        node = Pac2002Node("pac2002_cfg", namespace="/t_cfg", context=context)
+        try:
+            declared = {n for n in node._parameters
+                        if not n.startswith("qos_overrides.")
+                        and n not in ("use_sim_time", "start_type_description_service")}
+            overrides = set(node._parameter_overrides)
+            assert declared == overrides, (declared ^ overrides)
+            assert node.get_parameter("tire_property_file").value.endswith("pac2002_235_60R16.tir")
+            assert node._resolve_tir("pac2002_235_60R16.tir") == TIR
+        finally:
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+def test_main_runs_and_exits_cleanly_on_sigint():
+    """main() spins (spin_once loop) and returns 0 on SIGINT: EventsExecutor.spin() of rclpy
+    7.1.6 would busy-wait and never return after shutdown."""
+    import signal
+    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN_ID), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    p = subprocess.Popen(
+        [sys.executable, "-c", "import sys; from pac2002_ros.node import main; sys.exit(main())",
+         "--ros-args", "-r", "__ns:=/t_main"], stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        line = p.stderr.readline()                 # the start-up INFO line
+        assert "PAC2002 tire" in line, line
+        time.sleep(0.3)
+        p.send_signal(signal.SIGINT)
+        assert p.wait(timeout=10) == 0
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
