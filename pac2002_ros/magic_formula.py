@@ -200,8 +200,8 @@ def residual_moment(A: Aligning, a_r, xp):
     return A.Dr * xp.cos(A.Cr * xp.atan(A.Br * a_r)) * A.cos_alpha
 
 
-def spin_moment_factors(P, L: Load, phi, muy, Gyk, eps_gamma, xp):
-    """(70)-(79): zeta7 and zeta8 of the residual (spin) moment."""
+def spin_moment_shape(P, L: Load, muy, eps_gamma, xp):
+    """(72), (74)-(76): Mz_phi_inf, and C, D, B of the peak spin torque D_rphi."""
     Fz, dfz = L.Fz, L.dfz
     R0 = P["UNLOADED_RADIUS"]
     Mz_inf = P["QCRP1"] * muy * R0 * Fz * xp.sqrt(Fz / P["FNOMIN"])                      # (74)
@@ -209,6 +209,13 @@ def spin_moment_factors(P, L: Load, phi, muy, Gyk, eps_gamma, xp):
     DDrp = Mz_inf / nonzero(math.sin(HALF_PI * CDrp), xp)                                  # (72)
     Kzgr0 = Fz * R0 * (P["QDZ8"] + P["QDZ9"] * dfz)                                        # (76)
     BDrp = Kzgr0 / nonzero(CDrp * DDrp * (1.0 - eps_gamma), xp)                            # (75)
+    return Mz_inf, CDrp, DDrp, BDrp
+
+
+def spin_moment_factors(P, L: Load, phi, muy, Gyk, eps_gamma, xp):
+    """(70)-(79): zeta7 and zeta8 of the residual (spin) moment."""
+    R0 = P["UNLOADED_RADIUS"]
+    Mz_inf, CDrp, DDrp, BDrp = spin_moment_shape(P, L, muy, eps_gamma, xp)
     Drp = mf_sin(BDrp, CDrp, DDrp, P["QDRP2"], R0 * phi, xp)                               # (71)
     z8 = 1.0 + Drp                                                                         # (70)
     Mz_90 = Mz_inf * TWO_OVER_PI * xp.atan(P["QCRP2"] * R0 * abs(phi)) * Gyk              # (78)

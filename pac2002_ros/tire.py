@@ -19,11 +19,13 @@ from . import kinematics as kin
 from . import magic_formula as mf
 from .params import SCALING_FACTORS, TireParams, load_tire
 from .steady_state import default_pressure, evaluate, limits
+from .contact_mass import ContactMassState, contact_parameters
 from .transient import LinearState
 from .vertical import Vertical
 from .xp import SCALAR
 
 V_MIN = 0.1          # [m/s] slip denominators never smaller than this
+PHI_SAT_ARG = 2.0    # B_Drphi R0 phi at which the contact patch's stored turn slip saturates
 
 
 @dataclass
@@ -111,7 +113,7 @@ class Tire:
     """N wheels sharing one property file; each wheel has its mounting side and its states."""
 
     def __init__(self, source, sides=("left",), use_mode: int | None = None,
-                 max_dt: float = 0.1, pressure: float | None = None):
+                 max_dt: float = 0.1, pressure: float | None = None, h_max: float = 2.5e-3):
         self.sides = [s.lower() for s in sides]
         self.n = len(self.sides)
         self._params = {}
@@ -124,9 +126,8 @@ class Tire:
         tp0 = self._params[self.sides[0]]
         self.use_mode = tp0.use_mode
         self.digit = self.use_mode % 10
-        # 11-25 relax their slips; the contact-mass model of 21-25 is not implemented yet,
-        # so those modes use the linear relaxation model too (docs/decisions.md).
-        self.transient = self.use_mode >= 10
+        self.transient = self.use_mode >= 10           # 11-15 linear, 21-25 contact mass
+        self.contact_mass = self.use_mode >= 20
         self.max_dt = float(max_dt)
         self.vertical = {side: Vertical(tp) for side, tp in self._params.items()}
         self._scaling = dict(tp0.scaling)
@@ -134,7 +135,11 @@ class Tire:
         self.pressure = default_pressure(tp0.p) if pressure is None else float(pressure)
         self._mu = np.ones(self.n)
         self._wheel_P = [None] * self.n
-        self._states = [LinearState() for _ in range(self.n)]
+        self._wheel_C = [None] * self.n
+        if self.contact_mass:
+            self._states = [ContactMassState(self.digit == 5, h_max) for _ in range(self.n)]
+        else:
+            self._states = [LinearState() for _ in range(self.n)]
         self._prev_F = [(0.0, 0.0)] * self.n
         self._initialised = False
         self.stats = Stats()
@@ -189,6 +194,7 @@ class Tire:
             P["LMUX"] *= float(self._mu[i])
             P["LMUY"] *= float(self._mu[i])
             self._wheel_P[i] = P
+            self._wheel_C[i] = contact_parameters(P) if self.contact_mass else None
 
     # -- stepping ---------------------------------------------------------------------
     def step(self, inp: WheelInput, dt: float) -> TireOutput:
@@ -261,15 +267,19 @@ class Tire:
         eps_gamma = P["PECP1"] * (1.0 + P["PECP2"] * (Fz - P["FNOMIN"] * P["LFZO"]) / (P["FNOMIN"] * P["LFZO"]))
         phi = (psi_dot + (1.0 - eps_gamma) * Omega * math.sin(gamma)) / Vx_g   # (6)/(7), ISO
         kappa_t, alpha_t, dv_dt = kappa, alpha, 0.0
-        if self.transient and Fz > 0.0:
+        if self.contact_mass and Fz > 0.0:
+            Fx, Fy, Mx, My, Mz, kappa_t, alpha_t, dv_dt = self._contact_mass_step(
+                i, tp, P, Fz, rho, gamma, Vx, Vsx, Vsy, psi_dot, Omega, eps_gamma, dt)
+        elif self.transient and Fz > 0.0:
             sk, sa = self._relaxation(tp, P, Fz, gamma)
             if dt <= 0.0:
                 state.steady(Vx, Vsx, Vsy, sk, sa, V_MIN)
                 kappa_t, alpha_t = state.slips(Vx, sk, sa)
             else:
                 (kappa_t, alpha_t), dv_dt = state.advance(Vx, Vsx, Vsy, sk, sa, dt)
-        Fx, Fy, Mx, My, Mz, *_ = evaluate(tp, P, Fz, kappa_t, alpha_t, gamma, Vx, phi,
-                                          self.pressure, self.digit, SCALAR, transient=self.transient)
+        if not (self.contact_mass and Fz > 0.0):
+            Fx, Fy, Mx, My, Mz, *_ = evaluate(tp, P, Fz, kappa_t, alpha_t, gamma, Vx, phi,
+                                              self.pressure, self.digit, SCALAR, transient=self.transient)
         if self.transient:
             # (200)-(203): gyroscopic couple, with cos[arctan(Br alpha_r,eq)] = 1 (202)
             Mz += P["QTZ1"] * P["LGYR"] * P["MBELT"] * Omega * Re * dv_dt
@@ -277,6 +287,44 @@ class Tire:
         self._prev_F[i] = (Fx, Fy)
         return WheelForces(Fx, Fy, Fz + Fz_rim, Mx + Mx_rim, My, Mz, kappa, alpha, gamma, phi,
                            Vx, Re, rho, kappa_t, alpha_t, clipped)
+
+    def _contact_mass_step(self, i, tp, P, Fz, rho, gamma, Vx, Vsx, Vsy, psi_dot, Omega,
+                           eps_gamma, dt):
+        """Advance the contact-mass states of wheel i; forces on the rim and slips."""
+        state = self._states[i]
+        last = [None]
+        digit, pressure = self.digit, self.pressure
+
+        def road(kappa, alpha, phi_F, phi_M):
+            out = evaluate(tp, P, Fz, kappa, alpha, gamma, Vx, phi_F, pressure, digit, SCALAR,
+                           transient=True)
+            last[0] = out
+            Mz = out[4]
+            if digit == 5 and phi_M != phi_F:      # (156): moments with phi'_M
+                Mz = evaluate(tp, P, Fz, kappa, alpha, gamma, Vx, phi_M, pressure, digit,
+                              SCALAR, transient=True)[4]
+            return out[0], out[1], Mz
+
+        Fz0p = P["FNOMIN"] * P["LFZO"]
+        spin_g = (1.0 - eps_gamma) * Omega * math.sin(gamma)                 # (154)
+        phi_sat = math.inf
+        if digit == 5:
+            # turn slip where the spin torque (71) reaches sin(arctan 2) = 89 % of its peak
+            L = mf.load_terms(P, Fz, pressure)
+            *_, BDrp = mf.spin_moment_shape(P, L, state.muy, eps_gamma, SCALAR)
+            phi_sat = PHI_SAT_ARG / max(abs(BDrp) * P["UNLOADED_RADIUS"], 1e-9)
+        state.setup(P, self._wheel_C[i], rho, (Fz - Fz0p) / Fz0p, road,
+                    (Vx, Vsx, Vsy, psi_dot, spin_g), phi_sat)
+        if dt <= 0.0:
+            state.steady()
+        else:
+            state.advance(dt)
+        Fx, Fy, Mz = state.outputs
+        kappa_t, alpha_t, *_ = state.slips(Vx)
+        Mx, My = last[0][2], last[0][3]
+        state.muy = last[0][8]
+        dv_dt = state.x[4] - Vsy                                              # (144)
+        return Fx, Fy, Mx, My, Mz, kappa_t, alpha_t, dv_dt
 
     def _dpi(self, P) -> float:
         p0 = P.get("IP_NOM", 0.0) * P["LIP"]

@@ -8,9 +8,10 @@ carcass deflections u, v so that the states stay continuous through standstill a
 
 (ISO signs: tan(alpha) = Vsy/|Vx| (4); the book's z-down form has -Vsy.) For Vx < 0 the model
 is evaluated as the mirror image of forward rolling (docs/decisions.md), so kappa' = sgn(Vx) u /
-sigma_kappa. Each step integrates these linear ODEs exactly over dt, with the inputs held at
-the new step's values (exponential integrator): unconditionally stable and exact for constant
-inputs, for any dt.
+sigma_kappa. Each step integrates these linear ODEs exactly over dt for inputs that vary
+linearly from the previous message's values to the new ones (first-order hold; exponential
+integrator): unconditionally stable for any dt, exact for constant and ramp inputs, and free of
+the dt/2 lag a zero-order hold would add.
 """
 from __future__ import annotations
 
@@ -19,27 +20,31 @@ import math
 SIGMA_MIN = 1e-4     # [m] floor of a relaxation length (a file without PTX/PTY coefficients)
 
 
-def relax(x: float, rate: float, drive: float, dt: float) -> float:
-    """Exact value after dt of dx/dt = -rate x + drive (rate >= 0, drive constant)."""
+def relax(x: float, rate: float, f0: float, f1: float, dt: float) -> float:
+    """Exact value after dt of dx/dt = -rate x + f(t), f linear from f0 to f1 (rate >= 0):
+    x e^-z + dt [f0 phi1 + (f1 - f0)(1 - phi1)/z], z = rate dt, phi1 = (1 - e^-z)/z."""
     z = rate * dt
-    if z < 1e-12:
-        return x + drive * dt
+    if z < 1e-6:       # series: phi1 = 1 - z/2 + z^2/6, (1 - phi1)/z = 1/2 - z/6
+        return x * (1.0 - z + 0.5 * z * z) + dt * (f0 * (1.0 - 0.5 * z) + (f1 - f0) * (0.5 - z / 6.0))
     e = math.exp(-z)
-    return x * e + drive * (-math.expm1(-z)) / rate
+    phi1 = -math.expm1(-z) / z
+    return x * e + dt * (f0 * phi1 + (f1 - f0) * (1.0 - phi1) / z)
 
 
 class LinearState:
     """Carcass deflections u [m], v [m] of one wheel (linear transient model)."""
 
-    __slots__ = ("u", "v")
+    __slots__ = ("u", "v", "drive")
 
     def __init__(self):
         self.u = 0.0
         self.v = 0.0
+        self.drive = (0.0, 0.0)     # (-Vsx, Vsy) of the previous step
 
     def steady(self, Vx: float, Vsx: float, Vsy: float, sk: float, sa: float, v_min: float):
         """The states in equilibrium with the given slip velocities (zero at standstill)."""
         speed = abs(Vx)
+        self.drive = (-Vsx, Vsy)
         if speed > v_min:
             self.u = -Vsx * sk / speed
             self.v = Vsy * sa / speed
@@ -51,8 +56,10 @@ class LinearState:
         sk, sa = max(sk, SIGMA_MIN), max(sa, SIGMA_MIN)
         speed = abs(Vx)
         v_old = self.v
-        self.u = relax(self.u, speed / sk, -Vsx, dt)
-        self.v = relax(self.v, speed / sa, Vsy, dt)
+        fu0, fv0 = self.drive
+        self.u = relax(self.u, speed / sk, fu0, -Vsx, dt)
+        self.v = relax(self.v, speed / sa, fv0, Vsy, dt)
+        self.drive = (-Vsx, Vsy)
         return self.slips(Vx, sk, sa), (self.v - v_old) / dt if dt > 0.0 else 0.0
 
     def slips(self, Vx: float, sk: float, sa: float):

@@ -39,6 +39,13 @@ def free_rolling_omega(tire, Vx, Fz=FZ):
     return Vx / Re
 
 
+def ramp_step_response(lam, t, dt):
+    """Unit response of dx/dt = lam (1 - x) to an input that ramps from 0 to 1 over the
+    first step [0, dt] and then holds (the solver's first-order hold of a sampled step):
+    1 - exp(-lam t) (exp(lam dt) - 1) / (lam dt) for t >= dt."""
+    return 1.0 - math.exp(-lam * t) * math.expm1(lam * dt) / (lam * dt)
+
+
 @pytest.mark.parametrize("dt", [0.001, 0.005, 0.02])
 def test_slip_angle_step_follows_first_order_lag(dt):
     tire = Tire(TIR, use_mode=12)
@@ -51,7 +58,7 @@ def test_slip_angle_step_follows_first_order_lag(dt):
     for _ in range(int(round(0.3 / dt))):
         w = rig_step(tire, VX, VX * math.tan(alpha0), Om, dt)
         t += dt
-        expected = math.atan(math.tan(alpha0) * (1.0 - math.exp(-VX * t / sa)))  # (127)-(128)
+        expected = math.atan(math.tan(alpha0) * ramp_step_response(VX / sa, t, dt))  # (127)-(128)
         assert w.alpha_t == pytest.approx(expected, rel=1e-9, abs=1e-12)
     # after 0.3 s (about 7.6 relaxation lengths at 15 m/s) the force is the steady one
     steady = pac.steady_state(tire.params(), FZ, 0.0, alpha0, Vx=VX, use_mode=2)
@@ -66,36 +73,45 @@ def test_slip_ratio_step_follows_first_order_lag():
     sk = sigma_kappa_by_hand(P, FZ)
     kappa0 = -0.02                                         # braking
     w0 = rig_step(tire, VX, 0.0, Om0, 0.001)
-    Re = w0.Re
-    Om = (1.0 + kappa0) * VX / Re                          # kappa = Omega Re / Vx - 1
-    t = 0.001
+    Om = (1.0 + kappa0) * VX / w0.Re                       # kappa = Omega Re / Vx - 1
+    t = 0.0
     for _ in range(200):
         w = rig_step(tire, VX, 0.0, Om, 0.001)
         t += 0.001
     k_ss = -(VX - Om * w.Re) / VX                          # Re grows slightly with Omega (9)
     assert k_ss == pytest.approx(kappa0, rel=1e-3)
-    expected = k_ss + (w0.kappa_t - k_ss) * math.exp(-VX * (t - 0.001) / sk)
+    expected = w0.kappa_t + (k_ss - w0.kappa_t) * ramp_step_response(VX / sk, t, 0.001)
     assert w.kappa_t == pytest.approx(expected, rel=1e-9)
 
 
-def test_coarse_steps_agree_with_fine_reference():
-    """The exponential integrator is exact for inputs held over a step: dt = 1, 5, 20 ms
-    agree with a 0.1 ms reference at common times to round-off (Fx, Fy); Mz carries the
-    gyroscopic couple (200), which uses the mean dv/dt over the step: at 0.2 s dv/dt is about
-    1e-3 m/s, QTZ1*MBELT*Vr*dv/dt about 0.02 Nm, and its step average differs by < 0.01 Nm."""
-    ref = {}
-    for dt in (0.0001, 0.001, 0.005, 0.02):
-        tire = Tire(TIR, use_mode=14)
-        Om = free_rolling_omega(tire, VX)
-        rig_step(tire, VX, 0.0, Om, 0.0)
-        n = int(round(0.2 / dt))
-        for _ in range(n):
-            w = rig_step(tire, VX, VX * math.tan(0.03), Om * 0.97, dt)
-        ref[dt] = (w.Fx, w.Fy, w.Mz)
+def rig_sequence(mode, dt, T=0.6):
+    """A 2 Hz sine steer of 3 deg, a braking ramp to kappa = -0.05 and a yaw-rate sine,
+    sampled every dt: the forces at each sample time."""
+    tire = Tire(TIR, use_mode=mode)
+    Om0 = free_rolling_omega(tire, VX)
+    rig_step(tire, VX, 0.0, Om0, 0.0)
+    out = {}
+    for k in range(1, int(round(T / dt)) + 1):
+        t = k * dt
+        a = math.radians(3.0) * math.sin(2 * math.pi * 2.0 * t)
+        kap = -0.05 * min(t / 0.5, 1.0)
+        w = rig_step(tire, VX, VX * math.tan(a), Om0 * (1.0 + kap), dt,
+                     psi_dot=0.3 * math.sin(2 * math.pi * t))
+        out[round(t, 6)] = (w.Fx, w.Fy)
+    return out
+
+
+@pytest.mark.parametrize("mode", [14, 24, 25])
+def test_coarse_steps_agree_with_fine_reference(mode):
+    """Local-solver accuracy for time-varying inputs: dt = 1, 5, 20 ms against a 0.1 ms
+    reference, within 1 % of the steady peak forces Dx, Dy at every common sample."""
+    r = pac.steady_state(pac.load_tire(TIR), FZ, 0.0, 0.0)
+    Dx, Dy = float(r.mux) * FZ, float(r.muy) * FZ
+    ref = rig_sequence(mode, 0.0001)
     for dt in (0.001, 0.005, 0.02):
-        (fx, fy, mz), (fx0, fy0, mz0) = ref[dt], ref[0.0001]
-        assert fx == pytest.approx(fx0, rel=1e-9) and fy == pytest.approx(fy0, rel=1e-9)
-        assert mz == pytest.approx(mz0, abs=0.01)
+        out = rig_sequence(mode, dt)
+        assert max(abs(out[t][0] - ref[t][0]) for t in out) < 0.01 * Dx
+        assert max(abs(out[t][1] - ref[t][1]) for t in out) < 0.01 * Dy
 
 
 def test_standstill_deflection_is_held_without_drift():
@@ -124,6 +140,7 @@ def test_standstill_stiffness_is_cornering_stiffness_over_relaxation_length():
         w = rig_step(tire, 0.0, y / 0.1, 0.0, 0.001)
     sa = sigma_alpha_by_hand(P, FZ)
     Ky = float(pac.steady_state(tire.params(), FZ, 0.0, 0.0).Ky)
+    y *= 1.0 - 0.001 / (2 * 0.1)    # trapezoidal integral of the sampled velocity (0 at t = 0)
     assert w.alpha_t == pytest.approx(math.atan(y / sa), rel=1e-9)
     # small slip: Fy ~ Ky alpha' (the conicity offsets fade out at standstill)
     assert w.Fy == pytest.approx(Ky * y / sa, rel=0.02)
