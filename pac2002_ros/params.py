@@ -112,7 +112,7 @@ class TireParams:
         return dataclasses.replace(self, p=p)
 
 
-def _flag(value, default=False) -> bool:
+def flag(value, default=False) -> bool:
     if value is None:
         return default
     if isinstance(value, (int, float)):
@@ -151,7 +151,7 @@ def params_from_tir(tir: TirFile, side: str = "left", use_mode: int | None = Non
     mode = int(p.get("USE_MODE", 4)) if use_mode is None else int(use_mode)
     if abs(mode) not in (0, 1, 2, 3, 4, 11, 12, 13, 14, 15, 21, 22, 23, 24, 25):
         raise ParameterError(_where(tir, "USE_MODE") + f"USE_MODE {mode} is not one of 0-4, 11-15, 21-25")
-    belt = _flag(tir.get("BELT_DYNAMICS"))
+    belt = flag(tir.get("BELT_DYNAMICS"))
     if belt and abs(mode) < 24:
         # "Though the USE_MODE is set to 14, internally the model will switch to USE_MODE 24."
         mode = int(math.copysign(25 if abs(mode) % 10 == 5 else 24, mode or 1))
@@ -169,7 +169,7 @@ def params_from_tir(tir: TirFile, side: str = "left", use_mode: int | None = Non
             for key in MIRROR_PARAMETERS:
                 p[key] = -p.get(key, 0.0)
 
-    fe = _flag(tir.get("FE_METHOD")) or any(not tir.has(k) for k in COMBINED_COEFFICIENTS)
+    fe = flag(tir.get("FE_METHOD")) or any(not tir.has(k) for k in COMBINED_COEFFICIENTS)
     load_eq8 = any(tir.has(k) for k in LOAD_EQ8_COEFFICIENTS)
     if load_eq8 and p.get("QFZ1", 0.0) == 0.0:
         # "if zero, VERTICAL_STIFFNESS is taken": qFz1 = Cz R0 / Fz0 (see (8))

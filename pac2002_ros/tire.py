@@ -141,6 +141,7 @@ class Tire:
         else:
             self._states = [LinearState() for _ in range(self.n)]
         self._prev_F = [(0.0, 0.0)] * self.n
+        self._maxwell = [(0.0, 0.0)] * self.n       # (force, rho_dot) of the Maxwell element
         self._initialised = False
         self.stats = Stats()
         self._rebuild_wheel_params()
@@ -253,9 +254,18 @@ class Tire:
                 self.stats.airborne += 1
                 state.relax_to_zero()
                 self._prev_F[i] = (0.0, 0.0)
+                self._maxwell[i] = (0.0, 0.0)
                 return WheelForces(gamma=gamma, Vx=Vx, rho=rho, Re=vert.free_radius(Omega))
             Fx_prev, Fy_prev = self._prev_F[i]
             Fz = vert.tire_load(rho, rho_dot, Omega, Fx_prev, Fy_prev, gamma, self._dpi(P))
+            if vert.maxwell is not None:
+                if dt > 0.0:
+                    Fm, rd_prev = self._maxwell[i]
+                    Fm = vert.maxwell_force(Fm, rd_prev, rho_dot, dt)
+                else:                                   # steady state: the damper carries it
+                    Fm = vert.maxwell[1] * rho_dot
+                self._maxwell[i] = (Fm, rho_dot)
+                Fz = max(Fz + Fm, 0.0)
             Fz_rim, Mx_rim = vert.bottoming(rho, gamma)
         else:
             Fz, Fz_rim, Mx_rim = Fz_given, 0.0, 0.0

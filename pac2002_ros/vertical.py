@@ -11,7 +11,8 @@ import math
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .params import TireParams
+from .params import TireParams, flag
+from .transient import relax
 
 
 class Curve:
@@ -69,6 +70,18 @@ class Vertical:
         rb = P.get("BOTTOMING_RADIUS", 0.0) or P.get("RIM_RADIUS", 0.0)
         self.bottoming_radius = rb if (rb > 0.0 and self.bottoming_curve is not None) else 0.0
         self.width = P.get("WIDTH", 0.0)
+        # Maxwell element (non-rolling vertical stiffness and damping): a spring k in series
+        # with a damper c, in parallel with the tire's own spring and damper
+        tir = tp.tir
+        k, c = P.get("DYNAMIC_STIFFNESS", 0.0), P.get("DYNAMIC_DAMPING", 0.0)
+        on = tir is not None and flag(tir.get("USE_DYNAMIC_STIFFNESS"))
+        self.maxwell = (k, c) if (on and k > 0.0 and c > 0.0) else None
+
+    def maxwell_force(self, F, rho_dot_prev, rho_dot, dt):
+        """Force of the Maxwell element after dt: dF/dt = k rho_dot - (k/c) F, rho_dot
+        varying linearly over the step (exact)."""
+        k, c = self.maxwell
+        return relax(F, k / c, k * rho_dot_prev, k * rho_dot, dt)
 
     def free_radius(self, Omega):
         """(9) R0 [qRE0 + qV1 (Omega R0 / V0)^2]: unloaded radius grown by rotation."""

@@ -117,3 +117,34 @@ def test_radii():
     assert v.effective_rolling_radius(rho_fz0, Om) == pytest.approx(Re, rel=1e-14)
     # at small deflection Re < R_Omega, and Re decreases with load
     assert v.effective_rolling_radius(0.005, Om) > v.effective_rolling_radius(0.02, Om)
+
+
+def test_maxwell_element_relaxes_with_c_over_k(tmp_path):
+    """USE_DYNAMIC_STIFFNESS: a spring k in series with a damper c adds F_m with
+    dF_m/dt = k rho_dot - (k/c) F_m. Pressing the wheel down at a constant rate v from rest
+    (the rate ramps in over the first step: first-order hold) gives
+    F_m = c v (1 - exp(-k t/c) (exp(k dt/c) - 1)/(k dt/c))."""
+    from pac2002_ros.tire import Tire, WheelInput
+    k, c = 1.9e3, 221.0                       # the specification's [VERTICAL] snippet
+    text = SEED.replace("FNOMIN                   = 4850", "FNOMIN                   = 4850\n"
+                        "USE_DYNAMIC_STIFFNESS = 'YES'\nDYNAMIC_STIFFNESS = 1.9e3\nDYNAMIC_DAMPING = 221")
+    tmp = tmp_path / "maxwell.tir"
+    tmp.write_text(text)
+    with_m = Tire(tmp, use_mode=4)
+    without = Tire(Path(__file__).resolve().parent.parent / "config" / "pac2002_235_60R16.tir", use_mode=4)
+    assert with_m.vertical["left"].maxwell == (k, c)
+    v, dt, h0 = 0.05, 0.001, 0.33
+
+    def inp(t, rate):
+        z = h0 - v * t if rate else h0
+        return WheelInput(np.array([[0.0, 0.0, z]]), np.array([[0.0, 0.0, 0.0, 1.0]]),
+                          np.array([[0.0, 0.0, -v if rate else 0.0]]), np.zeros((1, 3)),
+                          np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))
+    with_m.step(inp(0.0, False), 0.0)
+    without.step(inp(0.0, False), 0.0)
+    lam = k / c
+    for n in range(1, 201):
+        t = n * dt
+        Fm = with_m.step(inp(t, True), dt).Fz[0] - without.step(inp(t, True), dt).Fz[0]
+        expected = c * v * (1.0 - math.exp(-lam * t) * math.expm1(lam * dt) / (lam * dt))
+        assert Fm == pytest.approx(expected, rel=1e-9, abs=1e-9)
