@@ -67,7 +67,8 @@ def contact_parameters(P) -> dict:
     out = {"MC": P.get("MC", 0.0) or _EXAMPLE["MC"] * load,
            "IC": P.get("IC", 0.0) or _EXAMPLE["IC"] * load * size * size,
            "CX": spring("CX", Kx0, sk0), "CY": spring("CY", Ky0, sa0),
-           "CP": P.get("CP", 0.0) or _EXAMPLE["CP"] * load * size}
+           "CP": P.get("CP", 0.0) or _EXAMPLE["CP"] * load * size,
+           "Kx0": Kx0, "Ky0": Ky0}
     out["KX"] = P.get("KX", 0.0) or 2.0 * _EXAMPLE["ZETA_X"] * math.sqrt(out["CX"] * out["MC"])
     out["KY"] = P.get("KY", 0.0) or 2.0 * _EXAMPLE["ZETA_Y"] * math.sqrt(out["CY"] * out["MC"])
     out["KP"] = P.get("KP", 0.0) or 2.0 * _EXAMPLE["ZETA_P"] * math.sqrt(out["CP"] * out["IC"])

@@ -136,12 +136,14 @@ class Tire:
         self._mu = np.ones(self.n)
         self._wheel_P = [None] * self.n
         self._wheel_C = [None] * self.n
+        self._K = [(1.0, 1.0)] * self.n             # |Kx|, |Ky| of the last evaluation
         if self.contact_mass:
             self._states = [ContactMassState(self.digit == 5, h_max) for _ in range(self.n)]
         else:
             self._states = [LinearState() for _ in range(self.n)]
         self._prev_F = [(0.0, 0.0)] * self.n
         self._maxwell = [(0.0, 0.0)] * self.n       # (force, rho_dot) of the Maxwell element
+
         self._initialised = False
         self.stats = Stats()
         self._rebuild_wheel_params()
@@ -195,7 +197,9 @@ class Tire:
             P["LMUX"] *= float(self._mu[i])
             P["LMUY"] *= float(self._mu[i])
             self._wheel_P[i] = P
-            self._wheel_C[i] = contact_parameters(P) if self.contact_mass else None
+            self._wheel_C[i] = C = contact_parameters(P) if self.transient else None
+            if C is not None and not self._initialised:
+                self._K[i] = (C["Kx0"], C["Ky0"])       # until the first evaluation
 
     # -- stepping ---------------------------------------------------------------------
     def step(self, inp: WheelInput, dt: float) -> TireOutput:
@@ -282,14 +286,19 @@ class Tire:
                 i, tp, P, Fz, rho, gamma, Vx, Vsx, Vsy, psi_dot, Omega, eps_gamma, dt)
         elif self.transient and Fz > 0.0:
             sk, sa = self._relaxation(tp, P, Fz, gamma)
+            C, (Kx, Ky) = self._wheel_C[i], self._K[i]
+            low = (P["VXLOW"], C["KX"] / max(Kx, 1.0), C["KY"] / max(Ky, 1.0))
             if dt <= 0.0:
                 state.steady(Vx, Vsx, Vsy, sk, sa, V_MIN)
-                kappa_t, alpha_t = state.slips(Vx, sk, sa)
+                kappa_t, alpha_t = state.slips(Vx, sk, sa, Vsx, Vsy, low)
             else:
-                (kappa_t, alpha_t), dv_dt = state.advance(Vx, Vsx, Vsy, sk, sa, dt)
+                (kappa_t, alpha_t), dv_dt = state.advance(Vx, Vsx, Vsy, sk, sa, dt, low)
         if not (self.contact_mass and Fz > 0.0):
-            Fx, Fy, Mx, My, Mz, *_ = evaluate(tp, P, Fz, kappa_t, alpha_t, gamma, Vx, phi,
-                                              self.pressure, self.digit, SCALAR, transient=self.transient)
+            Fx, Fy, Mx, My, Mz, Kx, Ky, *_ = evaluate(
+                tp, P, Fz, kappa_t, alpha_t, gamma, Vx, phi, self.pressure, self.digit, SCALAR,
+                transient=self.transient)
+            if Fz > 0.0:
+                self._K[i] = (abs(Kx), abs(Ky))
         if self.transient:
             # (200)-(203): gyroscopic couple, with cos[arctan(Br alpha_r,eq)] = 1 (202)
             Mz += P["QTZ1"] * P["LGYR"] * P["MBELT"] * Omega * Re * dv_dt

@@ -6,7 +6,14 @@ carcass deflections u, v so that the states stay continuous through standstill a
     du/dt + (|Vx| / sigma_kappa) u = -Vsx        (129) with kappa' = u / sigma_kappa (130)
     dv/dt + (|Vx| / sigma_alpha) v =  Vsy        (128) with alpha' = atan(v / sigma_alpha) (127)
 
-(ISO signs: tan(alpha) = Vsy/|Vx| (4); the book's z-down form has -Vsy.) For Vx < 0 the model
+(ISO signs: tan(alpha) = Vsy/|Vx| (4); the book's z-down form has -Vsy.)
+
+At standstill these equations have no damping (the carcass is a pure spring), so a wheel on
+the tire would oscillate for ever. Below VXLOW the practical slips get a low-speed damping
+term (after Pacejka's low-speed treatment of the relaxation model): the carcass dampers
+KX, KY of the contact-mass parameters act on the slip velocities, kappa' -= f KX/Kx Vsx,
+alpha' += f KY/|Ky| Vsy with f = (1 + cos(pi |Vx| / VXLOW)) / 2. The force is then about
+-KX Vsx, -KY Vsy; it vanishes when the tire stands still, so it adds no drift. For Vx < 0 the model
 is evaluated as the mirror image of forward rolling (docs/decisions.md), so kappa' = sgn(Vx) u /
 sigma_kappa. Each step integrates these linear ODEs exactly over dt for inputs that vary
 linearly from the previous message's values to the new ones (first-order hold; exponential
@@ -51,7 +58,8 @@ class LinearState:
         else:
             self.u = self.v = 0.0
 
-    def advance(self, Vx: float, Vsx: float, Vsy: float, sk: float, sa: float, dt: float):
+    def advance(self, Vx: float, Vsx: float, Vsy: float, sk: float, sa: float, dt: float,
+                low=(0.0, 0.0, 0.0)):
         """One local-solver step; returns the practical slips (kappa', alpha') and dv/dt."""
         sk, sa = max(sk, SIGMA_MIN), max(sa, SIGMA_MIN)
         speed = abs(Vx)
@@ -60,11 +68,21 @@ class LinearState:
         self.u = relax(self.u, speed / sk, fu0, -Vsx, dt)
         self.v = relax(self.v, speed / sa, fv0, Vsy, dt)
         self.drive = (-Vsx, Vsy)
-        return self.slips(Vx, sk, sa), (self.v - v_old) / dt if dt > 0.0 else 0.0
+        return self.slips(Vx, sk, sa, Vsx, Vsy, low), (self.v - v_old) / dt if dt > 0.0 else 0.0
 
-    def slips(self, Vx: float, sk: float, sa: float):
+    def slips(self, Vx: float, sk: float, sa: float, Vsx: float = 0.0, Vsy: float = 0.0,
+              low=(0.0, 0.0, 0.0)):
+        """Practical slips (127), (130), mirrored for Vx < 0, with the low-speed damping;
+        low = (VXLOW, KX/Kx, KY/|Ky|) [m/s, s/m, s/m]."""
         sgn = -1.0 if Vx < 0.0 else 1.0
-        return sgn * self.u / max(sk, SIGMA_MIN), math.atan(self.v / max(sa, SIGMA_MIN))
+        kappa = self.u / max(sk, SIGMA_MIN)
+        alpha = math.atan(self.v / max(sa, SIGMA_MIN))
+        speed, (vxlow, dkx, dky) = abs(Vx), low
+        if speed < vxlow:
+            f = 0.5 * (1.0 + math.cos(math.pi * speed / vxlow))
+            kappa -= f * dkx * Vsx
+            alpha += f * dky * Vsy
+        return sgn * kappa, alpha
 
     def relax_to_zero(self):
         self.u = self.v = 0.0

@@ -125,3 +125,26 @@ def test_braking_to_stop_and_spin_up_stay_finite_and_smooth(mode):
     assert all(math.isfinite(f) for f in Fx)
     assert max(abs(b - a) for a, b in zip(Fx, Fx[1:])) < limit
     assert Fx[int(1.0 / dt)] < 0.0 and Fx[-1] > 0.0     # braking, then driving
+
+
+@pytest.mark.parametrize("mode", [14, 24])
+def test_constant_lateral_force_on_a_standing_wheel(mode):
+    """A 20 kg wheel at standstill pushed sideways by a constant 500 N: the tire deflects,
+    the wheel comes to rest where Fy = -500 N, and over 60 s nothing drifts; the linear model
+    has no damping at standstill, so there the oscillation may persist but must not grow."""
+    tire = Tire(TIR, use_mode=mode)
+    rig_step(tire, 0.0, 0.0, 0.0, 0.0)
+    m, F, dt = 20.0, 500.0, 0.002
+    vy, y, Fy, ys = 0.0, 0.0, 0.0, []
+    for _ in range(30000):
+        vy += dt * (F + Fy) / m
+        y += dt * vy
+        Fy = rig_step(tire, 0.0, vy, 0.0, dt).Fy
+        ys.append(y)
+    first, last = ys[2500:7500], ys[-5000:]
+    amp = lambda s: max(s) - min(s)
+    assert amp(last) <= 1.01 * amp(first) + 1e-9
+    mean_first, mean_last = sum(first) / len(first), sum(last) / len(last)
+    assert abs(mean_last - mean_first) < 1e-3 * abs(mean_last)        # no drift
+    if mode == 24:
+        assert amp(last) < 1e-7 and Fy == pytest.approx(-F, rel=1e-4)

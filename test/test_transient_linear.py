@@ -138,9 +138,10 @@ def test_standstill_stiffness_is_cornering_stiffness_over_relaxation_length():
     y = 1e-4                                               # 0.1 mm moved to the left in 0.1 s
     for _ in range(100):
         w = rig_step(tire, 0.0, y / 0.1, 0.0, 0.001)
+    w = rig_step(tire, 0.0, 0.0, 0.0, 0.001)               # at rest again (no damping force)
+    # the trapezoidal integral of the sampled velocity 0, v, ..., v, 0 is exactly y
     sa = sigma_alpha_by_hand(P, FZ)
     Ky = float(pac.steady_state(tire.params(), FZ, 0.0, 0.0).Ky)
-    y *= 1.0 - 0.001 / (2 * 0.1)    # trapezoidal integral of the sampled velocity (0 at t = 0)
     assert w.alpha_t == pytest.approx(math.atan(y / sa), rel=1e-9)
     # small slip: Fy ~ Ky alpha' (the conicity offsets fade out at standstill)
     assert w.Fy == pytest.approx(Ky * y / sa, rel=0.02)
