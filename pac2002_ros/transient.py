@@ -86,3 +86,4 @@ class LinearState:
 
     def relax_to_zero(self):
         self.u = self.v = 0.0
+        self.drive = (0.0, 0.0)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import pac2002_ros as pac
-from pac2002_ros.cli.eval_cli import NO_TRANSIENT, main
+from pac2002_ros.cli.eval_cli import main
 
 from oracle.tirfiles import REPO
 
@@ -131,13 +131,22 @@ def test_bad_csv_exit_2_with_location(tmp_path, capsys, text, expected):
         assert piece in err
 
 
-def test_time_column_needs_transient(tmp_path, capsys):
-    inp = write(tmp_path / "ts.csv", ["t", "Fz", "kappa", "alpha", "gamma", "Vx"],
-                [(0.0, 4000, 0, 0, 0, 10)])
+def test_time_column_runs_the_transient_model(tmp_path, capsys):
+    """A column t selects the time-series mode (test_cli_timeseries.py has the dynamics): the
+    first row starts from the steady state of its input, so it equals the steady-state API
+    (USE_MODE 14 of the file: combined slip, no VXLOW scaling); later rows lag behind."""
+    rows = [(0.0, 4000, 0.02, 0.01, 0, 10), (0.01, 4000, -0.05, 0.06, 0, 10)]
+    inp = write(tmp_path / "ts.csv", ["t", "Fz", "kappa", "alpha", "gamma", "Vx"], rows)
     rc, out, err = run([TIR, "-i", inp], capsys)
-    assert rc == 2 and out == ""
-    assert NO_TRANSIENT in err
-    assert "time-series input needs the transient model (not available in this version)" in err
+    assert rc == 0 and err == ""
+    header, got = parse(out)
+    assert header == ["t", "Fz", "kappa", "alpha", "gamma", "Vx"] + OUT + ["kappa_t", "alpha_t"]
+    first = [float(v) for v in got[0][6:]]
+    r = pac.steady_state(pac.load_tire(TIR), 4000.0, 0.02, 0.01, 0.0, 10.0)
+    np.testing.assert_allclose(first[:5], [float(getattr(r, n)) for n in OUT], rtol=1e-9)
+    assert first[5:] == pytest.approx([0.02, 0.01], rel=1e-9)        # kappa_t, alpha_t
+    kappa_t, alpha_t = (float(v) for v in got[1][11:])
+    assert 0.02 > kappa_t > -0.05 and 0.01 < alpha_t < 0.06          # relaxing, not there yet
 
 
 def test_bad_tir_exit_2(tmp_path, capsys):

@@ -2,11 +2,20 @@
 
     pac2002-eval TIRFILE --input IN.csv [--output OUT.csv] [--use-mode N] [--side left|right]
 
-IN.csv has a header naming the columns Fz [N], kappa [-], alpha [rad], gamma [rad], Vx [m/s]
-in any order, optionally phi [1/m] and pressure [Pa]; other columns are copied through.
-OUT.csv (stdout for `-` or when omitted) holds the input columns, verbatim, followed by
-Fx, Fy, Mx, My, Mz (ISO W-axis, N and Nm) printed with 17 significant digits, so every value
-reads back as the same double. All rows are evaluated in one vectorised call.
+Steady state: IN.csv has a header naming the columns Fz [N], kappa [-], alpha [rad],
+gamma [rad], Vx [m/s] in any order, optionally phi [1/m] and pressure [Pa]; other columns are
+copied through. OUT.csv (stdout for `-` or when omitted) holds the input columns, verbatim,
+followed by Fx, Fy, Mx, My, Mz (ISO W-axis, N and Nm) printed with 17 significant digits, so
+every value reads back as the same double. All rows are evaluated in one vectorised call.
+
+Time series: when IN.csv has a column t [s] (strictly increasing), the rows are one wheel on a
+flat-track rig with prescribed load (pac2002_ros.rig.run_timeseries), run through the
+transient model of the USE_MODE in force (the file's or --use-mode). Columns: t, Vx [m/s],
+Fz [N], exactly one of alpha [rad] or Vy [m/s] (lateral slip velocity of the contact point),
+exactly one of kappa [-] or omega [rad/s] (wheel spin rate), optionally gamma [rad],
+yaw_rate [rad/s] and pressure [Pa]; other columns are copied through. OUT.csv adds Fx, Fy,
+Mx, My, Mz, kappa_t, alpha_t (the practical slips of the transient model). The first row
+starts from the steady state of its input.
 
 Exit status: 0 ok, 2 unusable input (bad CSV or property file; one line on stderr).
 """
@@ -27,7 +36,12 @@ REQUIRED = ("Fz", "kappa", "alpha", "gamma", "Vx")
 OPTIONAL = ("phi", "pressure")
 STEADY_OUTPUTS = ("Fx", "Fy", "Mx", "My", "Mz")
 TIME_COLUMN = "t"
-NO_TRANSIENT = "time-series input needs the transient model (not available in this version)"
+TS_REQUIRED = (TIME_COLUMN, "Vx", "Fz")
+TS_ONE_OF = (("alpha", "Vy"), ("kappa", "omega"))
+TS_OPTIONAL = ("gamma", "yaw_rate", "pressure")
+TS_INPUTS = TS_REQUIRED + tuple(n for pair in TS_ONE_OF for n in pair) + TS_OPTIONAL
+TS_OUTPUTS = STEADY_OUTPUTS + ("kappa_t", "alpha_t")
+TS_USAGE = "time-series input (column 't') needs t,Vx,Fz, alpha or Vy, kappa or omega"
 
 
 class InputError(Exception):
@@ -48,11 +62,42 @@ def run_steady(tp, columns: dict) -> dict:
     return out
 
 
+def run_series(tp, columns: dict, where) -> dict:
+    """Time-series outputs (TS_OUTPUTS arrays) of one wheel on the rig, plus "n_clipped".
+
+    `columns` holds the numeric TS_INPUTS present in the file; `where` names the rows."""
+    # imported here: the steady path does not depend on the time-domain modules
+    from ..rig import RowError, run_timeseries
+    from ..tire import Tire
+
+    tire = Tire(tp, sides=[tp.side])
+    n = len(columns[TIME_COLUMN])
+    if n == 0:
+        out = {name: np.empty(0) for name in TS_OUTPUTS}
+        out["n_clipped"] = 0
+        return out
+    kw = {name: columns[name] for name in TS_INPUTS[3:] if name in columns}
+    try:
+        r = run_timeseries(tire, columns[TIME_COLUMN], columns["Vx"], columns["Fz"], **kw)
+    except RowError as e:
+        raise InputError(f"{where[e.row]}: {e.message}") from None
+    out = {name: r[name] for name in TS_OUTPUTS}
+    out["n_clipped"] = int(r["clipped"].sum())
+    return out
+
+
 def read_csv(path: str, stream=None):
     """Header, text rows and numeric model columns of the input; raises InputError.
 
     `stream`: an open text stream to read instead of opening `path` (not closed here).
+    With a column t (time series) the numeric columns are those of TS_INPUTS present and t
+    is checked to increase strictly.
     """
+    return _read_csv(path, stream)[:3]
+
+
+def _read_csv(path: str, stream=None):
+    """read_csv, plus the "path: row N (line M)" name of every row."""
     try:
         f = open(path, newline="", encoding="utf-8-sig") if stream is None else nullcontext(stream)
     except OSError as e:
@@ -78,9 +123,17 @@ def read_csv(path: str, stream=None):
             raise InputError(f"{path}: line {reader.line_num}: malformed CSV: {e}") from None
         except UnicodeDecodeError as e:
             raise InputError(f"{path}: not UTF-8 text: {e.reason}") from None
+    series = TIME_COLUMN in header
     numeric = {name: _column(path, header.index(name), name, rows, where)
-               for name in REQUIRED + OPTIONAL if name in header}
-    return header, rows, numeric
+               for name in (TS_INPUTS if series else REQUIRED + OPTIONAL) if name in header}
+    if series:
+        j, t = header.index(TIME_COLUMN), numeric[TIME_COLUMN]
+        for i in range(1, len(t)):
+            if not t[i] > t[i - 1]:
+                raise InputError(f"{path}: {where[i]}, column '{TIME_COLUMN}': "
+                                 f"{rows[i][j].strip()!r} does not follow the previous row's "
+                                 f"{rows[i - 1][j].strip()!r} (t must increase strictly)")
+    return header, rows, numeric, [f"{path}: {w}" for w in where]
 
 
 def _check_header(path, line, header):
@@ -93,7 +146,8 @@ def _check_header(path, line, header):
         if header.index(name) != i:
             raise InputError(f"{where}: column '{name}' appears twice")
     if TIME_COLUMN in header:
-        raise InputError(f"{path}: column '{TIME_COLUMN}': {NO_TRANSIENT}")
+        _check_series_header(where, header)
+        return
     for name in REQUIRED:
         if name not in header:
             near = [h for h in header if h.lower() == name.lower()]
@@ -101,6 +155,32 @@ def _check_header(path, line, header):
             raise InputError(f"{where}: missing column '{name}'{hint}; "
                              f"required: {','.join(REQUIRED)}")
     for name in STEADY_OUTPUTS:
+        if name in header:
+            raise InputError(f"{where}: column '{name}' is an output column; rename it")
+
+
+def _missing(where, header, names, usage):
+    """InputError for a missing column (or a missing choice of columns, `names`)."""
+    near = [h for h in header for n in names if h.lower() == n.lower()]
+    hint = f" (found '{near[0]}'; names are case-sensitive)" if near else ""
+    what = " or ".join(f"'{n}'" for n in names)
+    return InputError(f"{where}: missing column {what}{hint}; {usage}")
+
+
+def _check_series_header(where, header):
+    for name in TS_REQUIRED:
+        if name not in header:
+            raise _missing(where, header, (name,), TS_USAGE)
+    for a, b in TS_ONE_OF:
+        if a in header and b in header:
+            raise InputError(f"{where}: columns '{a}' and '{b}' both given; "
+                             f"time-series input takes exactly one of them")
+        if a not in header and b not in header:
+            raise _missing(where, header, (a, b), TS_USAGE)
+    if "phi" in header:
+        raise InputError(f"{where}: column 'phi' is not a time-series input (the spin follows "
+                         f"from yaw_rate, gamma and omega); remove or rename it")
+    for name in TS_OUTPUTS:
         if name in header:
             raise InputError(f"{where}: column '{name}' is an output column; rename it")
 
@@ -160,11 +240,19 @@ def main(argv=None) -> int:
         print(f"{PROG}: {e}", file=sys.stderr)
         return 2
     try:
-        header, rows, numeric = read_csv(args.input, sys.stdin if args.input == "-" else None)
-        outputs = run_steady(tp, numeric)
+        header, rows, numeric, where = _read_csv(args.input,
+                                                 sys.stdin if args.input == "-" else None)
+        if TIME_COLUMN in header:
+            outputs = run_series(tp, numeric, where)
+        else:
+            outputs = run_steady(tp, numeric)
     except (InputError, ValueError) as e:
         print(f"{PROG}: {e}", file=sys.stderr)
         return 2
+    if TIME_COLUMN in header and tp.use_mode < 10:
+        print(f"{PROG}: note: USE_MODE {tp.use_mode} is a steady-state mode: the time series "
+              "is evaluated without transient states (--use-mode 1x or 2x selects a transient "
+              "model)", file=sys.stderr)
     n_clipped = outputs.pop("n_clipped")
     if n_clipped:
         print(f"{PROG}: {n_clipped} of {len(rows)} evaluations clipped to the validity "

@@ -1,0 +1,184 @@
+"""Benchmark of the time-domain tire (pac2002_ros.tire.Tire) and its local solver (no pytest).
+
+    .venv/bin/python bench/transient.py [--quick]
+
+config/pac2002_235_60R16.tir, USE_MODE forced to 4, 14, 24, 25.
+
+Speed: microseconds per `Tire.step` of a set of 1 and 4 wheels (a rolling wheel at 20 m/s,
+2 deg slip angle, 2 % braking slip, 2 deg camber, road z = 0, dt = 1 ms), and per
+`Tire.contact_step` of one wheel with the same contact values (no kinematics, no wrench
+transform), so the share of the kinematics in a step is visible. Median of the repeats.
+
+Accuracy: the flat-track rig (pac2002_ros.rig.run_timeseries) at Fz = 4000 N, Vx = 15 m/s,
+driven by a 2 Hz sine steer alpha = 3 deg sin(2 pi 2 t) and a braking ramp kappa = 0 -> -0.08
+over 0.5 s (then held), 1 s, sampled at dt = 1, 5, 10, 20 ms, against a dt = 0.1 ms reference:
+max |dFy| / Dy and max |dFx| / Dx over the common sample times, with Dy = muy Fz, Dx = mux Fz
+the steady-state peak forces at that load.
+
+Targets: a 4-wheel USE_MODE 25 step <= 100 us; <= 1 % of the steady peak force for dt <= 5 ms.
+The bench runs whichever model a USE_MODE runs (it prints the state class it found).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+import pac2002_ros as pac
+from pac2002_ros import kinematics as kin
+from pac2002_ros.rig import run_timeseries
+from pac2002_ros.tire import Tire, WheelInput
+
+TIR = Path(__file__).resolve().parents[1] / "config" / "pac2002_235_60R16.tir"
+MODES = (4, 14, 24, 25)
+ACCURACY_MODES = (14, 24, 25)
+DTS = (0.001, 0.005, 0.01, 0.02)
+DT_REF = 0.0001
+STEP_TARGET_US = 100.0
+ACCURACY_TARGET = 0.01
+FZ, VX = 4000.0, 15.0
+
+
+def wheel_set(n: int) -> WheelInput:
+    """n wheels rolling forward at 20 m/s: yawed 2 deg (slip angle), cambered 2 deg,
+    spinning 2 % slower than free rolling (braking), centre 0.33 m above the road z = 0."""
+    V, h, yaw, camber = 20.0, 0.33, math.radians(-2.0), math.radians(2.0)
+    cz, sz, cx, sx = math.cos(yaw), math.sin(yaw), math.cos(camber), math.sin(camber)
+    R = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]]) @ \
+        np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])      # yaw, then camber
+    # quaternion (x, y, z, w) of R = Rz(yaw) Rx(camber)
+    hz, hx = 0.5 * yaw, 0.5 * camber
+    q = [math.cos(hz) * math.sin(hx), math.sin(hz) * math.sin(hx),
+         math.sin(hz) * math.cos(hx), math.cos(hz) * math.cos(hx)]
+    Om = 0.98 * V / 0.3345                  # effective rolling radius at this deflection (11)
+    spin_axis = R[:, 1]
+    return WheelInput(position=np.tile([0.0, 0.0, h], (n, 1)), orientation=np.tile(q, (n, 1)),
+                      velocity=np.tile([V, 0.0, 0.0], (n, 1)),
+                      angular_velocity=np.tile(Om * spin_axis, (n, 1)),
+                      road_point=np.zeros((n, 3)), road_normal=np.tile([0.0, 0.0, 1.0], (n, 1)))
+
+
+def sides(n):
+    return ["left", "right", "left", "right"][:n] if n <= 4 else ["left"] * n
+
+
+def call_times(fn, steps: int, reps: int) -> tuple[float, float]:
+    """(median, minimum) seconds per call of fn() over `reps` runs of `steps` calls."""
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            fn()
+        times.append((time.perf_counter() - t0) / steps)
+    return statistics.median(times), min(times)
+
+
+def time_step(mode: int, n: int, steps: int, reps: int):
+    """(median, min) seconds per Tire.step of n wheels, and the state class the mode runs."""
+    tire = Tire(TIR, sides=sides(n), use_mode=mode)
+    inp = wheel_set(n)
+    tire.step(inp, 0.0)
+    for _ in range(20):                                   # warm-up, states settle a little
+        tire.step(inp, 0.001)
+    out = tire.step(inp, 0.001)
+    assert np.all(np.isfinite(out.force)) and np.all(out.ok) and np.all(out.Fz > 0.0), mode
+    return (*call_times(lambda: tire.step(inp, 0.001), steps, reps),
+            type(getattr(tire, "_states", [None])[0]).__name__)
+
+
+def time_contact_step(mode: int, steps: int, reps: int):
+    """(median, min) seconds per contact_step of one wheel with the wheel set's contact values."""
+    inp = wheel_set(1)
+    ck = kin.contact_kinematics(inp.position, inp.orientation, inp.velocity,
+                                inp.angular_velocity, inp.road_point, inp.road_normal)
+    args = tuple(float(getattr(ck, k)[0]) for k in ("Rl", "rho_dot", "Omega", "Vx", "Vy",
+                                                     "psi_dot", "gamma"))
+    one = Tire(TIR, sides=["left"], use_mode=mode)
+    one.contact_step(0, *args, 0.0)
+    for _ in range(20):
+        one.contact_step(0, *args, 0.001)
+    return call_times(lambda: one.contact_step(0, *args, 0.001), steps, reps)
+
+
+def sequence(dt: float, T: float = 1.0):
+    """The standard rig inputs sampled every dt (integer grid, so the samples of a coarse dt
+    are samples of the reference)."""
+    n = int(round(T / dt))
+    t = np.arange(n + 1) * dt
+    alpha = math.radians(3.0) * np.sin(2.0 * math.pi * 2.0 * t)
+    kappa = -0.08 * np.minimum(t / 0.5, 1.0)
+    return t, alpha, kappa
+
+
+def rig_forces(mode: int, dt: float):
+    t, alpha, kappa = sequence(dt)
+    out = run_timeseries(Tire(TIR, use_mode=mode), t, VX, FZ, alpha=alpha, kappa=kappa)
+    return out["Fx"], out["Fy"]
+
+
+def accuracy(mode: int):
+    """{dt: (max|dFx|/Dx, max|dFy|/Dy)} against the DT_REF reference."""
+    r = pac.steady_state(pac.load_tire(TIR), FZ, 0.0, 0.0, Vx=VX)
+    Dx, Dy = float(r.mux) * FZ, float(r.muy) * FZ
+    fx_ref, fy_ref = rig_forces(mode, DT_REF)
+    res = {}
+    for dt in DTS:
+        stride = int(round(dt / DT_REF))
+        fx, fy = rig_forces(mode, dt)
+        assert np.all(np.isfinite(fx)) and np.all(np.isfinite(fy)), (mode, dt)
+        res[dt] = (float(np.max(np.abs(fx - fx_ref[::stride]))) / Dx,
+                   float(np.max(np.abs(fy - fy_ref[::stride]))) / Dy)
+    return res, Dx, Dy
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="fewer steps and repeats")
+    args = ap.parse_args(argv)
+    steps, reps = (300, 3) if args.quick else (2000, 7)
+
+    print(f"{TIR.name}, numpy {np.__version__}" + (" (--quick)" if args.quick else ""))
+    print("\nspeed [us], median (min) of the repeats: Tire.step of the wheel set (kinematics,"
+          " wheels, wrench);\ncontact_step of one wheel (no kinematics); the rest of a step is"
+          " kinematics + wrench + bookkeeping")
+    print(f"{'USE_MODE':>8} {'state':>17} {'wheels':>6} {'step':>16} {'per wheel':>10}"
+          f" {'contact_step':>16} {'rest of step':>13}")
+    step25 = None
+    for mode in MODES:
+        c_med, c_min = time_contact_step(mode, steps, reps)
+        for n in (1, 4):
+            s_med, s_min, state = time_step(mode, n, steps, reps)
+            share = 1.0 - n * c_med / s_med
+            print(f"{mode:>8} {state:>17} {n:>6} {s_med * 1e6:8.1f} ({s_min * 1e6:5.1f})"
+                  f" {s_med * 1e6 / n:10.1f} {c_med * 1e6:8.1f} ({c_min * 1e6:5.1f})"
+                  f" {share * 100:12.0f}%")
+            if mode == 25 and n == 4:
+                step25 = s_med * 1e6
+
+    print(f"\naccuracy: max |F(dt) - F({DT_REF * 1e3:g} ms)| / steady peak force, "
+          "2 Hz 3 deg sine steer + braking ramp")
+    print(f"{'USE_MODE':>8} {'dt [ms]':>8} {'|dFx|/Dx':>10} {'|dFy|/Dy':>10}")
+    worst = 0.0
+    for mode in ACCURACY_MODES:
+        res, Dx, Dy = accuracy(mode)
+        for dt, (ex, ey) in res.items():
+            print(f"{mode:>8} {dt * 1e3:8g} {ex * 100:9.3f}% {ey * 100:9.3f}%")
+            if dt <= 0.005 + 1e-12:
+                worst = max(worst, ex, ey)
+    print(f"(Dx = {Dx:.0f} N, Dy = {Dy:.0f} N at Fz = {FZ:.0f} N)")
+
+    ok_speed = step25 <= STEP_TARGET_US
+    ok_acc = worst <= ACCURACY_TARGET
+    print(f"\ntarget: 4-wheel USE_MODE 25 step <= {STEP_TARGET_US:g} us: {step25:.1f} us "
+          f"{'PASS' if ok_speed else 'FAIL'}")
+    print(f"target: <= {ACCURACY_TARGET * 100:g} % of the steady force for dt <= 5 ms: "
+          f"worst {worst * 100:.3f} % {'PASS' if ok_acc else 'FAIL'}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
