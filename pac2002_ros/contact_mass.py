@@ -85,10 +85,12 @@ class ContactMassState:
         self.outputs = (0.0, 0.0, 0.0)      # carcass Fx, Fy, Mz of the last step
         self._prev_in = None                # inputs of the previous step (first-order hold)
         self.muy = 1.0                      # friction coefficient of the last evaluation
+        self._M, self._M_key = None, None   # iteration matrix of the local solver
 
     def relax_to_zero(self):
         self.x = [0.0] * self.n
         self._prev_in = None
+        self._M = None
 
     def slips(self, Vx):
         """(kappa', alpha', phi'_F, phi'_M) as the Magic Formula sees them (mirrored for Vx<0)."""
@@ -178,24 +180,34 @@ class ContactMassState:
             x[U], x[V], x[BETA] = Fx / cx, Fy / cy, Mz / self._cp
         self.x = x
         self._prev_in = self._in
-        self.outputs = self._carcass(x, self.rates(x, (Fx, Fy, Mz)))
+        self._M = None
+        self.outputs = self._carcass(x)
 
-    def _carcass(self, x, d):
+    def _carcass(self, x):
+        """Forces of the carcass springs and dampers on the rim (143)-(145)."""
+        Vx, Vsx, Vsy, psi_dot, _ = self._in
         cx, cy = self._stiff(x[KAP], x[ALP])
-        return (cx * x[U] + self._kx * d[U], cy * x[V] + self._ky * d[V],
-                self._cp * x[BETA] + self._kp * d[BETA])
+        return (cx * x[U] + self._kx * (x[VCX] - Vsx), cy * x[V] + self._ky * (x[VCY] - Vsy),
+                self._cp * x[BETA] + self._kp * (x[PSID] - psi_dot))
 
     def advance(self, dt: float):
         """Integrate over dt with linearly implicit Euler sub-steps, the inputs interpolated
         linearly from the previous step's to the new ones (first-order hold); returns the
-        carcass (Fx, Fy, Mz) acting on the rim at the end of the step."""
+        carcass (Fx, Fy, Mz) acting on the rim at the end of the step.
+
+        The iteration matrix (I - h J)^-1 is kept while the slips, the speed and the step
+        are nearly unchanged (a W-method only needs an approximate Jacobian), so a steady
+        run costs one Magic Formula evaluation per sub-step."""
         n_sub = max(1, math.ceil(dt / self.h_max - 1e-9))
         h = dt / n_sub
         new, old = self._in, self._prev_in
         Vx = new[0]
         x = self.x
-        J = self._jacobian(x, self.forces(x, Vx), Vx)
-        M = np.linalg.inv(np.eye(self.n) - h * J)
+        key = (h, x[KAP], x[ALP], Vx, self._sigma_c)
+        if self._M is None or not self._close(key, self._M_key):
+            J = self._jacobian(x, self.forces(x, Vx), Vx)
+            self._M, self._M_key = np.linalg.inv(np.eye(self.n) - h * J), key
+        M = self._M
         for k in range(1, n_sub + 1):
             w = k / n_sub
             self._in = tuple(a + w * (b - a) for a, b in zip(old, new))
@@ -204,9 +216,15 @@ class ContactMassState:
             x = [xi + si for xi, si in zip(x, step.tolist())]
         self._in = self._prev_in = new
         self.x = x
-        F = self.forces(x, Vx)
-        self.outputs = self._carcass(x, self.rates(x, F))
+        self.outputs = self._carcass(x)
         return self.outputs
+
+    @staticmethod
+    def _close(a, b) -> bool:
+        h, k, al, vx, sc = a
+        h0, k0, al0, vx0, sc0 = b
+        return (h == h0 and abs(k - k0) < 2e-3 and abs(al - al0) < 2e-3
+                and abs(vx - vx0) <= 0.02 * max(abs(vx0), 1.0) and abs(sc - sc0) <= 0.01 * sc0)
 
     def _jacobian(self, x, F, Vx):
         """d(rates)/dx: the linear parts analytically, the road forces' dependence on kappa'

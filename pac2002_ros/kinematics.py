@@ -20,6 +20,7 @@ no W-axis and no contact point; such rows are flagged invalid.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -160,28 +161,26 @@ def contact_kinematics(position, orientation, velocity, angular_velocity, road_p
         raise ValueError(f"orientation: expected (N,4) quaternions or (N,3,3) matrices, "
                          f"got {rot.shape}")
     n = np.broadcast_shapes(rot_ok.shape, *(v.shape[:1] for v in vecs))[0]
-    valid = np.broadcast_to(rot_ok, (n,)).copy()
+    # one finiteness check for all inputs: non-finite entries -> 0, row invalid
+    stacked, ok_in = _clean(np.stack([np.broadcast_to(v, (n, 3)) for v in vecs], axis=1))
+    valid = np.broadcast_to(rot_ok, (n,)) & ok_in
     R = np.broadcast_to(R, (n, 3, 3))
-    clean = []
-    for v in vecs:
-        v, ok = _clean(np.broadcast_to(v, (n, 3)))
-        clean.append(v)
-        valid &= ok
-    pos, vel, omega, p_road, normal, v_road = clean
+    pos, vel, omega, p_road, normal, v_road = (stacked[:, k] for k in range(6))
 
     # --- W-axis and geometry
     ez, nn = _unit(normal)
     bad_n = nn <= _TINY
-    ez[bad_n] = (0.0, 0.0, 1.0)
-    valid &= ~bad_n
-    spin, _ = _unit(R[:, :, 1])
+    if np.any(bad_n):
+        ez[bad_n] = (0.0, 0.0, 1.0)
+        valid &= ~bad_n
+    spin = R[:, :, 1]                                        # unit: columns of a rotation
     ex, cos_g = _unit(_cross(spin, ez))
     flat = cos_g < COS_GAMMA_MIN
     if np.any(flat):                      # placeholder: any unit vector in the road plane
         a = np.where(np.abs(ez[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
         ex_fb, _ = _unit(a - _dot(a, ez)[:, None] * ez)
         ex = np.where(flat[:, None], ex_fb, ex)
-    valid &= ~flat
+        valid &= ~flat
     ey = _cross(ez, ex)
     radial = _cross(spin, ex)
     gamma = np.arcsin(np.clip(_dot(spin, ez), -1.0, 1.0))
@@ -196,14 +195,16 @@ def contact_kinematics(position, orientation, velocity, angular_velocity, road_p
         omega_c = omega - Omega[:, None] * spin
         v_C = vel + _cross(omega_c, C - pos) - v_road
         Vz_centre = _dot(vel - v_road, ez)
-        out = dict(ex=ex, ey=ey, ez=ez, spin_axis=spin, radial=radial, C=C, Rl=Rl, gamma=gamma,
-                   Vx=_dot(v_C, ex), Vy=_dot(v_C, ey), Vz_centre=Vz_centre,
-                   rho_dot=Vz_centre / down,               # -(v . ez)/cos(gamma)
-                   Omega=Omega, psi_dot=_dot(omega_c, ez))
-    for k, v in out.items():                                # overflow -> placeholder 0, invalid
-        out[k], ok = _clean(v)
-        valid &= ok
-    return ContactKinematics(valid=valid, **out)
+        scalars = np.stack([Rl, gamma, _dot(v_C, ex), _dot(v_C, ey), Vz_centre,
+                            Vz_centre / down, Omega, _dot(omega_c, ez)], axis=1)
+    # one finiteness check for the results (overflow): placeholder 0, row invalid
+    scalars, ok_s = _clean(scalars)
+    C, ok_c = _clean(C)
+    valid &= ok_s & ok_c
+    Rl, gamma, Vx, Vy, Vz_centre, rho_dot, Omega, psi_dot = scalars.T
+    return ContactKinematics(ex=ex, ey=ey, ez=ez, spin_axis=spin, radial=radial, C=C, Rl=Rl,
+                             gamma=gamma, Vx=Vx, Vy=Vy, Vz_centre=Vz_centre, rho_dot=rho_dot,
+                             Omega=Omega, psi_dot=psi_dot, valid=valid)
 
 
 # ---------------------------------------------------------------------------- slips
@@ -248,5 +249,62 @@ def to_frame(R, v):
     return np.einsum("...ji,...j->...i", R, v)
 
 
+# ---------------------------------------------------------------------------- one wheel, floats
+def _vcross(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _vdot(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def wheel_contact(position, quat, velocity, angular_velocity, road_point, road_normal):
+    """`contact_kinematics` for one wheel with Python floats (3- and 4-sequences), for the
+    time-domain tire where numpy's per-call overhead would dominate. Same definitions;
+    returns None for an unusable input, else the tuple
+    (ex, ey, ez, C, Rl, gamma, Vx, Vy, rho_dot, Omega, psi_dot) (vectors as 3-tuples)."""
+    vals = (*position, *quat, *velocity, *angular_velocity, *road_point, *road_normal)
+    if not all(map(math.isfinite, vals)):
+        return None
+    x, y, z, w = quat
+    qn = math.sqrt(x * x + y * y + z * z + w * w)
+    nn = math.sqrt(_vdot(road_normal, road_normal))
+    if abs(qn - 1.0) > 1e-3 or nn <= _TINY:
+        return None
+    x, y, z, w = x / qn, y / qn, z / qn, w / qn
+    spin = (2 * (x * y - z * w), 1 - 2 * (x * x + z * z), 2 * (y * z + x * w))  # body y axis
+    ez = tuple(c / nn for c in road_normal)
+    sx = _vcross(spin, ez)
+    cos_g = math.sqrt(_vdot(sx, sx))
+    if cos_g < COS_GAMMA_MIN:
+        return None
+    ex = tuple(c / cos_g for c in sx)
+    ey = _vcross(ez, ex)
+    radial = _vcross(spin, ex)
+    gamma = math.asin(min(max(_vdot(spin, ez), -1.0), 1.0))
+    down = _vdot(radial, ez)                                   # = -cos(gamma)
+    Rl = _vdot(tuple(r - p for r, p in zip(road_point, position)), ez) / down
+    rc = tuple(Rl * c for c in radial)                        # C - centre
+    C = tuple(p + d for p, d in zip(position, rc))
+    Omega = _vdot(angular_velocity, spin)
+    omega_c = tuple(o - Omega * s for o, s in zip(angular_velocity, spin))
+    v_C = tuple(v + c for v, c in zip(velocity, _vcross(omega_c, rc)))
+    out = (ex, ey, ez, C, Rl, gamma, _vdot(v_C, ex), _vdot(v_C, ey),
+           _vdot(velocity, ez) / down, Omega, _vdot(omega_c, ez))
+    if not all(map(math.isfinite, (*C, Rl, *out[6:]))):
+        return None
+    return out
+
+
+def wheel_wrench(contact, centre, Fx, Fy, Fz, Mx, My, Mz):
+    """`wrench_at_centre` for one wheel (floats): (force, torque about the centre) in the world."""
+    ex, ey, ez, C = contact[:4]
+    F = tuple(Fx * a + Fy * b + Fz * c for a, b, c in zip(ex, ey, ez))
+    M = tuple(Mx * a + My * b + Mz * c for a, b, c in zip(ex, ey, ez))
+    r = tuple(c - p for c, p in zip(C, centre))
+    return F, tuple(m + t for m, t in zip(M, _vcross(r, F)))
+
+
 __all__ = ["COS_GAMMA_MIN", "ContactKinematics", "c_axis", "contact_kinematics",
+           "wheel_contact", "wheel_wrench",
            "quat_to_matrix", "quat_valid", "slips", "to_frame", "wrench_at_centre"]

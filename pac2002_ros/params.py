@@ -9,6 +9,7 @@ is applied here, once, by negating the 18 parameters the specification lists.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Mapping
@@ -94,6 +95,16 @@ class TireParams:
     deflection_curve: np.ndarray | None = None   # (n, 2): deflection [m], load [N]
     bottoming_curve: np.ndarray | None = None    # (n, 2): rim penetration [m], load [N]
     tir: TirFile | None = field(default=None, repr=False, compare=False)
+
+    @functools.cached_property
+    def limits(self) -> tuple:
+        """Validity ranges (KPUMIN, KPUMAX, ALPMIN, ALPMAX, CAMMIN, CAMMAX, FZMIN, FZMAX);
+        a missing bound does not clip (FZMAX: 10 FNOMIN keeps exp(PKX3 dfz) finite)."""
+        P, inf = self.p, math.inf
+        return (P.get("KPUMIN", -inf), P.get("KPUMAX", inf),
+                P.get("ALPMIN", -inf), P.get("ALPMAX", inf),
+                P.get("CAMMIN", -inf), P.get("CAMMAX", inf),
+                max(P.get("FZMIN", 0.0), 0.0), P.get("FZMAX", 10.0 * P["FNOMIN"]))
 
     @property
     def scaling(self) -> dict[str, float]:

@@ -50,13 +50,8 @@ class SteadyState:
 
 
 def limits(tp: TireParams):
-    """Validity ranges (KPUMIN..FZMAX); a missing bound does not clip (FZMAX: 10 FNOMIN)."""
-    P = tp.p
-    inf = math.inf
-    return (P.get("KPUMIN", -inf), P.get("KPUMAX", inf),
-            P.get("ALPMIN", -inf), P.get("ALPMAX", inf),
-            P.get("CAMMIN", -inf), P.get("CAMMAX", inf),
-            max(P.get("FZMIN", 0.0), 0.0), P.get("FZMAX", 10.0 * P["FNOMIN"]))
+    """Validity ranges (KPUMIN..FZMAX) of a parameter set (see TireParams.limits)."""
+    return tp.limits
 
 
 def forward(P, Fz, kappa, alpha, gamma, Vx, phi, pressure, digit, ellipse, fittyp, xp):
@@ -148,7 +143,7 @@ def evaluate(tp: TireParams, P, Fz, kappa, alpha, gamma, Vx, phi, pressure, digi
     if digit == 0:
         return (zero,) * 11
     f_low = low_speed_factor(Vx_abs, P["VXLOW"], xp)
-    if transient:
+    if transient and (xp is not SCALAR or f_low < 1.0):
         P = dict(P)
         for key in LOW_SPEED_SHIFT_FACTORS:
             P[key] = P[key] * f_low

@@ -28,6 +28,14 @@ V_MIN = 0.1          # [m/s] slip denominators never smaller than this
 PHI_SAT_ARG = 2.0    # B_Drphi R0 phi at which the contact patch's stored turn slip saturates
 
 
+def _rows(a, n: int, k: int) -> list:
+    """An (n, k) input (or one k-vector for all wheels) as nested Python lists."""
+    a = np.asarray(a, float)
+    if a.shape != (n, k):
+        a = np.broadcast_to(a.reshape(-1, k), (n, k))
+    return a.tolist()
+
+
 @dataclass
 class WheelInput:
     """State of N wheel bodies and the road under each, in one world frame (SI).
@@ -205,32 +213,40 @@ class Tire:
     def step(self, inp: WheelInput, dt: float) -> TireOutput:
         """Advance all wheels by dt [s] (from message stamps) and return their forces."""
         self._apply_pending(inp.mu)
-        ck = kin.contact_kinematics(inp.position, inp.orientation, inp.velocity,
-                                    inp.angular_velocity, inp.road_point, inp.road_normal)
-        ok = ck.valid.copy()
-        if inp.valid is not None:
-            ok &= np.asarray(inp.valid, bool)
+        n = self.n
+        rows3 = [_rows(a, n, 3) for a in (inp.position, inp.velocity, inp.angular_velocity,
+                                          inp.road_point, inp.road_normal)]
+        quats = _rows(inp.orientation, n, 4)
+        given = [True] * n if inp.valid is None else np.broadcast_to(inp.valid, (n,)).tolist()
         dt = self._check_dt(dt)
-        rows = []
-        for i in range(self.n):
-            if not ok[i]:
+        rows, forces, torques, points, ok = [], [], [], [], []
+        for i in range(n):
+            pos, vel, omega, p_road, normal = (r[i] for r in rows3)
+            c = kin.wheel_contact(pos, quats[i], vel, omega, p_road, normal) if given[i] else None
+            if c is None:
                 self.stats.invalid += 1
                 rows.append(WheelForces())
+                forces.append((0.0, 0.0, 0.0))
+                torques.append((0.0, 0.0, 0.0))
+                points.append((0.0, 0.0, 0.0))
+                ok.append(False)
                 continue
-            rows.append(self.contact_step(i, float(ck.Rl[i]), float(ck.rho_dot[i]),
-                                          float(ck.Omega[i]), float(ck.Vx[i]), float(ck.Vy[i]),
-                                          float(ck.psi_dot[i]), float(ck.gamma[i]), dt))
+            ex, ey, ez, C, Rl, gamma, Vx, Vy, rho_dot, Omega, psi_dot = c
+            r = self.contact_step(i, Rl, rho_dot, Omega, Vx, Vy, psi_dot, gamma, dt)
+            F, M = kin.wheel_wrench(c, pos, r.Fx, r.Fy, r.Fz, r.Mx, r.My, r.Mz)
+            rows.append(r)
+            forces.append(F)
+            torques.append(M)
+            points.append(C)
+            ok.append(True)
         self._initialised = True
         self.stats.steps += 1
-        cols = {f: np.array([getattr(r, f) for r in rows]) for f in ROW_FIELDS}
-        force, torque = kin.wrench_at_centre(ck, np.asarray(inp.position, float).reshape(-1, 3),
-                                             cols["Fx"], cols["Fy"], cols["Fz"],
-                                             cols["Mx"], cols["My"], cols["Mz"])
-        force[~ok] = 0.0
-        torque[~ok] = 0.0
-        return TireOutput(force=force, torque=torque, in_contact=cols["Fz"] > 0.0, ok=ok,
+        table = np.array([[getattr(r, f) for f in ROW_FIELDS] for r in rows]).T
+        cols = dict(zip(ROW_FIELDS, table))
+        return TireOutput(force=np.array(forces), torque=np.array(torques),
+                          in_contact=cols["Fz"] > 0.0, ok=np.array(ok),
                           clipped=np.array([r.clipped for r in rows]),
-                          contact_point=np.where(ok[:, None], ck.C, 0.0), **cols)
+                          contact_point=np.array(points), **cols)
 
     def _check_dt(self, dt) -> float:
         dt = float(dt)

@@ -3,6 +3,7 @@ import math
 from dataclasses import fields
 
 import numpy as np
+import pac2002_ros.kinematics as kin
 import pytest
 
 from pac2002_ros.kinematics import (ContactKinematics, c_axis, contact_kinematics, quat_to_matrix,
@@ -294,3 +295,35 @@ def test_vectorised_equals_single_calls():
     assert ck2.valid.tolist() == [True, False, True, True]
     for name in FIELDS:
         np.testing.assert_array_equal(getattr(ck2, name)[[0, 2, 3]], getattr(ck, name)[[0, 2, 3]])
+
+
+def test_one_wheel_float_path_equals_vectorised():
+    """kinematics.wheel_contact / wheel_wrench (floats, used by the time-domain tire) give the
+    numbers of the vectorised functions, for random wheels, and None for unusable input."""
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q) * (1.0 + rng.uniform(-5e-4, 5e-4))
+        q[:2] *= 0.2                                   # keep the wheel roughly upright
+        q /= np.linalg.norm(q)
+        pos, vel, om = rng.normal(size=3), rng.normal(size=3) * 10, rng.normal(size=3) * 30
+        pr, nr = rng.normal(size=3), np.array([0.1, -0.2, 1.0]) + rng.normal(size=3) * 0.05
+        ck = kin.contact_kinematics(pos[None], q[None], vel[None], om[None], pr[None], nr[None])
+        c = kin.wheel_contact(pos.tolist(), q.tolist(), vel.tolist(), om.tolist(), pr.tolist(), nr.tolist())
+        if not ck.valid[0]:
+            assert c is None
+            continue
+        ex, ey, ez, C, Rl, gamma, Vx, Vy, rho_dot, Omega, psi_dot = c
+        for a, b in ((ex, ck.ex), (ey, ck.ey), (ez, ck.ez), (C, ck.C)):
+            assert np.allclose(a, b[0], rtol=1e-12, atol=1e-12)
+        for a, b in ((Rl, ck.Rl), (gamma, ck.gamma), (Vx, ck.Vx), (Vy, ck.Vy),
+                     (rho_dot, ck.rho_dot), (Omega, ck.Omega), (psi_dot, ck.psi_dot)):
+            assert a == pytest.approx(float(b[0]), rel=1e-11, abs=1e-11)
+        W = rng.normal(size=6) * 1000
+        F, M = kin.wheel_wrench(c, pos.tolist(), *W)
+        Fv, Mv = kin.wrench_at_centre(ck, pos[None], *W)
+        assert np.allclose(F, Fv[0], rtol=1e-12, atol=1e-9) and np.allclose(M, Mv[0], rtol=1e-12, atol=1e-9)
+    nan = float("nan")
+    assert kin.wheel_contact([0, 0, nan], [0, 0, 0, 1], [0] * 3, [0] * 3, [0] * 3, [0, 0, 1]) is None
+    assert kin.wheel_contact([0, 0, 0.3], [0, 0, 0, 0], [0] * 3, [0] * 3, [0] * 3, [0, 0, 1]) is None
+    assert kin.wheel_contact([0, 0, 0.3], [0, 0, 0, 1], [0] * 3, [0] * 3, [0] * 3, [0, 0, 0]) is None
