@@ -86,6 +86,7 @@ class ContactMassState:
         self._prev_in = None                # inputs of the previous step (first-order hold)
         self.muy = 1.0                      # friction coefficient of the last evaluation
         self._M, self._M_key = None, None   # iteration matrix of the local solver
+        self.moments = (0.0, 0.0)           # Mx, My of the last Magic Formula evaluation
 
     def relax_to_zero(self):
         self.x = [0.0] * self.n
@@ -157,11 +158,15 @@ class ContactMassState:
         return d
 
     def forces(self, x, Vx):
+        """Road forces (Fx, Fy, Mz) on the contact body for state x; the Magic Formula's
+        Mx, My of that evaluation are kept in `self.moments`."""
         saved, self.x = self.x, x
         try:
-            return self._mf(*self.slips(Vx))
+            Fx, Fy, Mz, *M = self._mf(*self.slips(Vx))
         finally:
             self.x = saved
+        self.moments = tuple(M) if M else (0.0, 0.0)
+        return Fx, Fy, Mz
 
     def steady(self):
         """States in equilibrium with the inputs (zero slips and deflections at standstill)."""

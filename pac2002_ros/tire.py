@@ -19,6 +19,7 @@ from . import kinematics as kin
 from . import magic_formula as mf
 from .params import SCALING_FACTORS, TireParams, load_tire
 from .steady_state import default_pressure, evaluate, limits
+from .belt import BeltState, belt_parameters
 from .contact_mass import ContactMassState, contact_parameters
 from .transient import LinearState
 from .vertical import Vertical
@@ -80,6 +81,7 @@ class TireOutput:
     ok: np.ndarray
     clipped: np.ndarray
     contact_point: np.ndarray
+    belt: np.ndarray | None = None    # (N, 12) belt q (x, y, z, gamma, theta, psi) and q' vs the rim
 
 
 ROW_FIELDS = ("Fx", "Fy", "Fz", "Mx", "My", "Mz", "kappa", "alpha", "gamma", "phi", "Vx",
@@ -105,6 +107,7 @@ class WheelForces:
     kappa_t: float = 0.0
     alpha_t: float = 0.0
     clipped: int = 0
+    belt: tuple = ()
 
 
 @dataclass
@@ -136,6 +139,7 @@ class Tire:
         self.digit = self.use_mode % 10
         self.transient = self.use_mode >= 10           # 11-15 linear, 21-25 contact mass
         self.contact_mass = self.use_mode >= 20
+        self.belt = tp0.belt_dynamics                 # USE_MODE is then 24 or 25 (params)
         self.max_dt = float(max_dt)
         self.vertical = {side: Vertical(tp) for side, tp in self._params.items()}
         self._scaling = dict(tp0.scaling)
@@ -144,8 +148,11 @@ class Tire:
         self._mu = np.ones(self.n)
         self._wheel_P = [None] * self.n
         self._wheel_C = [None] * self.n
+        self._wheel_B = [None] * self.n
         self._K = [(1.0, 1.0)] * self.n             # |Kx|, |Ky| of the last evaluation
-        if self.contact_mass:
+        if self.belt:
+            self._states = [BeltState(self.digit == 5) for _ in range(self.n)]
+        elif self.contact_mass:
             self._states = [ContactMassState(self.digit == 5, h_max) for _ in range(self.n)]
         else:
             self._states = [LinearState() for _ in range(self.n)]
@@ -206,6 +213,8 @@ class Tire:
             P["LMUY"] *= float(self._mu[i])
             self._wheel_P[i] = P
             self._wheel_C[i] = C = contact_parameters(P) if self.transient else None
+            if self.belt:
+                self._wheel_B[i] = belt_parameters(P)
             if C is not None and not self._initialised:
                 self._K[i] = (C["Kx0"], C["Ky0"])       # until the first evaluation
 
@@ -246,7 +255,9 @@ class Tire:
         return TireOutput(force=np.array(forces), torque=np.array(torques),
                           in_contact=cols["Fz"] > 0.0, ok=np.array(ok),
                           clipped=np.array([r.clipped for r in rows]),
-                          contact_point=np.array(points), **cols)
+                          contact_point=np.array(points),
+                          belt=np.array([r.belt or (0.0,) * 12 for r in rows]) if self.belt else None,
+                          **cols)
 
     def _check_dt(self, dt) -> float:
         dt = float(dt)
@@ -269,6 +280,9 @@ class Tire:
         tp, vert, P = self._params[side], self.vertical[side], self._wheel_P[i]
         state = self._states[i]
         rho = vert.deflection(Rl, Omega)
+        if self.belt:
+            return self._belt_step(i, tp, vert, P, Rl, rho, rho_dot, Omega, Vx, Vy, psi_dot,
+                                   gamma, dt, Fz_given)
         if Fz_given is None:
             if rho <= 0.0:
                 self.stats.airborne += 1
@@ -323,41 +337,93 @@ class Tire:
         return WheelForces(Fx, Fy, Fz + Fz_rim, Mx + Mx_rim, My, Mz, kappa, alpha, gamma, phi,
                            Vx, Re, rho, kappa_t, alpha_t, clipped)
 
-    def _contact_mass_step(self, i, tp, P, Fz, rho, gamma, Vx, Vsx, Vsy, psi_dot, Omega,
-                           eps_gamma, dt):
-        """Advance the contact-mass states of wheel i; forces on the rim and slips."""
-        state = self._states[i]
-        last = [None]
+    def _belt_step(self, i, tp, vert, P, Rl, rho, rho_dot, Omega, Vx, Vy, psi_dot, gamma, dt,
+                   Fz_given):
+        """Belt dynamics: the rim receives the bushing wrench; reported as the equivalent
+        forces and moments at the contact point C (W axes), so that the wrench at the wheel
+        centre is the bushing's."""
+        state, B = self._states[i], self._wheel_B[i]
+        Fx_prev, Fy_prev = self._prev_F[i]
+        dpi = self._dpi(P)
+        if Fz_given is None:
+            def Fz_of(r):
+                return vert.tire_load(r, rho_dot, Omega, Fx_prev, Fy_prev, gamma, dpi)
+            if rho <= 0.0:
+                self.stats.airborne += 1
+        else:
+            def Fz_of(r):
+                return Fz_given
+            rho = max(rho, 1e-6)
+        Re = vert.effective_rolling_radius(max(rho, 0.0), Omega)
+        Vsx, Vsy = Vx - Omega * Re, Vy                                     # (1), (2)
+        speed = max(abs(Vx), V_MIN)
+        Vx_g = -speed if Vx < 0.0 else speed
+        kappa, alpha = -Vsx / Vx_g, math.atan(Vsy / speed)
+        Fz0p = P["FNOMIN"] * P["LFZO"]
+        Fz8 = Fz_of(rho) if rho > 0.0 else 0.0
+        eps_gamma = P["PECP1"] * (1.0 + P["PECP2"] * (Fz8 - Fz0p) / Fz0p)
+        phi = (psi_dot + (1.0 - eps_gamma) * Omega * math.sin(gamma)) / Vx_g
+        spin_g = (1.0 - eps_gamma) * Omega * math.sin(gamma)
+        contact = state.contact
+        phi_sat = self._phi_sat(P, max(Fz8, 1.0), contact.muy, eps_gamma)
+
+        def setup_contact(inputs_b, rho_b, Fres):
+            contact.setup(P, B["contact"], max(rho_b, 0.0), (Fres - Fz0p) / Fz0p,
+                          self._road_model(tp, P, Fres, gamma, Vx), inputs_b, phi_sat)
+
+        Fx, Fy, Fz, Tx, Ty, Tz = state.advance(B, P, None, (Vx, Vsx, Vsy, psi_dot, spin_g),
+                                               rho, Fz_of, Re, Omega, dt, setup_contact)
+        if Fz8 > 0.0:
+            contact.muy = getattr(self, "_last_muy", contact.muy)
+        # equivalent wrench at C: M_C = T - r x F, r = C - centre = Rl (0, sin g, -cos g)
+        ry, rz = Rl * math.sin(gamma), -Rl * math.cos(gamma)
+        Mx, My, Mz = Tx - (ry * Fz - rz * Fy), Ty - rz * Fx, Tz + ry * Fx
+        kappa_t, alpha_t, *_ = contact.slips(Vx)
+        self._prev_F[i] = (Fx, Fy)
+        clipped = self._clipped(tp, Fz, kappa_t, alpha_t, gamma)
+        return WheelForces(Fx, Fy, Fz, Mx, My, Mz, kappa, alpha, gamma, phi, Vx, Re, rho,
+                           kappa_t, alpha_t, clipped, tuple(state.q) + tuple(state.w))
+
+    def _road_model(self, tp, P, Fz, gamma, Vx):
+        """The Magic Formula as the contact body sees it: (kappa, alpha, phi_F, phi_M) ->
+        (Fx, Fy, Mz, Mx, My), physical (W-axis) for this step's load and speed."""
         digit, pressure = self.digit, self.pressure
 
         def road(kappa, alpha, phi_F, phi_M):
             out = evaluate(tp, P, Fz, kappa, alpha, gamma, Vx, phi_F, pressure, digit, SCALAR,
                            transient=True)
-            last[0] = out
             Mz = out[4]
             if digit == 5 and phi_M != phi_F:      # (156): moments with phi'_M
                 Mz = evaluate(tp, P, Fz, kappa, alpha, gamma, Vx, phi_M, pressure, digit,
                               SCALAR, transient=True)[4]
-            return out[0], out[1], Mz
+            self._last_muy = out[8]
+            return out[0], out[1], Mz, out[2], out[3]
+        return road
 
+    def _phi_sat(self, P, Fz, muy, eps_gamma):
+        """Turn slip where the spin torque (71) reaches sin(arctan 2) = 89 % of its peak."""
+        if self.digit != 5:
+            return math.inf
+        L = mf.load_terms(P, Fz, self.pressure)
+        *_, BDrp = mf.spin_moment_shape(P, L, muy, eps_gamma, SCALAR)
+        return PHI_SAT_ARG / max(abs(BDrp) * P["UNLOADED_RADIUS"], 1e-9)
+
+    def _contact_mass_step(self, i, tp, P, Fz, rho, gamma, Vx, Vsx, Vsy, psi_dot, Omega,
+                           eps_gamma, dt):
+        """Advance the contact-mass states of wheel i; forces on the rim and slips."""
+        state = self._states[i]
         Fz0p = P["FNOMIN"] * P["LFZO"]
         spin_g = (1.0 - eps_gamma) * Omega * math.sin(gamma)                 # (154)
-        phi_sat = math.inf
-        if digit == 5:
-            # turn slip where the spin torque (71) reaches sin(arctan 2) = 89 % of its peak
-            L = mf.load_terms(P, Fz, pressure)
-            *_, BDrp = mf.spin_moment_shape(P, L, state.muy, eps_gamma, SCALAR)
-            phi_sat = PHI_SAT_ARG / max(abs(BDrp) * P["UNLOADED_RADIUS"], 1e-9)
-        state.setup(P, self._wheel_C[i], rho, (Fz - Fz0p) / Fz0p, road,
-                    (Vx, Vsx, Vsy, psi_dot, spin_g), phi_sat)
+        state.setup(P, self._wheel_C[i], rho, (Fz - Fz0p) / Fz0p, self._road_model(tp, P, Fz, gamma, Vx),
+                    (Vx, Vsx, Vsy, psi_dot, spin_g), self._phi_sat(P, Fz, state.muy, eps_gamma))
         if dt <= 0.0:
             state.steady()
         else:
             state.advance(dt)
+        state.muy = self._last_muy
         Fx, Fy, Mz = state.outputs
         kappa_t, alpha_t, *_ = state.slips(Vx)
-        Mx, My = last[0][2], last[0][3]
-        state.muy = last[0][8]
+        Mx, My = state.moments
         dv_dt = state.x[4] - Vsy                                              # (144)
         return Fx, Fy, Mx, My, Mz, kappa_t, alpha_t, dv_dt
 

@@ -1,0 +1,109 @@
+"""Belt dynamics (rigid ring on a 6-DOF bushing, (171)-(199)) against analytic values."""
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pac2002_ros.tire import Tire, WheelInput
+
+BELT = Path(__file__).resolve().parent.parent / "config" / "pac2002_205_55R16_belt.tir"
+NAMES = ("x", "y", "z", "gamma", "theta", "psi")
+
+
+def by_hand(P):
+    """(181)-(187) from the file's [BELT_PARAMETERS]: stiffness, damping, mass per DOF."""
+    m0, Fz0, R0 = P["TYRE_MASS"], P["FNOMIN"], P["UNLOADED_RADIUS"]
+    c = [P["QCBXZ"] * Fz0 / R0, P["QCBY"] * Fz0 / R0, P["QCBXZ"] * Fz0 / R0,
+         P["QCBGM"] * Fz0 * R0, P["QCBTH"] * Fz0 * R0, P["QCBGM"] * Fz0 * R0]
+    kl, kr = 2 * math.sqrt(m0 * Fz0 / R0), 2 * math.sqrt(m0 * Fz0 * R0 ** 3)
+    k = [P["QKBXZ"] * kl, P["QKBY"] * kl, P["QKBXZ"] * kl, P["QKBGM"] * kr, P["QKBTH"] * kr, P["QKBGM"] * kr]
+    m = [P["QMB"] * m0] * 3 + [P["QIBXZ"] * m0 * R0 ** 2, P["QIBY"] * m0 * R0 ** 2, P["QIBXZ"] * m0 * R0 ** 2]
+    return c, k, m
+
+
+@pytest.mark.parametrize("dof", range(6), ids=NAMES)
+def test_free_vibration_frequency_and_decay(dof):
+    """Wheel off the ground, not rotating: each belt DOF rings at sqrt(c/m) (damped:
+    sqrt(1 - zeta^2) of it) and decays by exp(-zeta wn t), zeta = k / (2 sqrt(c m))."""
+    tire = Tire(BELT)
+    assert tire.belt and tire.use_mode == 24
+    c, k, m = by_hand(tire.params().p)
+    st = tire._states[0]
+    st.q[dof] = 1e-3
+    dt = 2e-4
+    tire.contact_step(0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, dt)     # Rl = 1 m: in the air
+    q = []
+    for _ in range(int(0.25 / dt)):
+        tire.contact_step(0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, dt)
+        q.append(st.q[dof])
+    q = np.array(q)
+    up = np.where((q[:-1] < 0) & (q[1:] >= 0))[0]
+    f = (len(up) - 1) / ((up[-1] - up[0]) * dt)
+    wn = math.sqrt(c[dof] / m[dof])
+    assert f == pytest.approx(wn / (2 * math.pi), rel=0.02)
+    zeta = k[dof] / (2 * math.sqrt(c[dof] * m[dof]))
+    peaks = [q[a:b].max() for a, b in zip(up[:-1], up[1:])]
+    per_cycle = (peaks[-1] / peaks[0]) ** (1.0 / (len(peaks) - 1))
+    assert per_cycle == pytest.approx(math.exp(-zeta * wn / f), rel=0.01)
+    # the rim feels the bushing: force = c q + k q'
+    Fx, Fy, Fz, Tx, Ty, Tz = st.rim
+    assert (Fx, Fy, Fz, Tx, Ty, Tz)[dof] == pytest.approx(c[dof] * st.q[dof] + k[dof] * st.w[dof])
+
+
+def rig(tire, Vx, Vy, Om, dt, Fz=4000.0, psi_dot=0.0):
+    P = tire.params().p
+    Rl = P["UNLOADED_RADIUS"] - Fz / P["VERTICAL_STIFFNESS"]
+    return tire.contact_step(0, Rl, 0.0, Om, Vx, Vy, psi_dot, 0.0, dt, Fz_given=Fz)
+
+
+@pytest.mark.parametrize("mode", [24, 25])
+def test_steady_state_with_belt_equals_without(mode):
+    belt = Tire(BELT, use_mode=mode)
+    plain = Tire(dataclasses.replace(belt.params(), belt_dynamics=False), use_mode=mode)
+    assert belt.belt and not plain.belt
+    Om = 15.0 / 0.31
+    out = []
+    for tire in (belt, plain):
+        rig(tire, 15.0, 0.0, Om, 0.0)
+        for _ in range(300):
+            w = rig(tire, 15.0, 15.0 * math.tan(0.03), 0.98 * Om, 0.005, psi_dot=0.1)
+        out.append(w)
+    for f in ("Fx", "Fy", "Fz", "Mz"):
+        assert getattr(out[0], f) == pytest.approx(getattr(out[1], f), rel=1e-5, abs=1e-3)
+
+
+def cleat_run(tire, dt=5e-4, V=10.0):
+    """Roll at V over a 10 mm x 50 mm cleat given through the road-contact input; the
+    vertical force at the wheel centre after the cleat has passed."""
+    P = tire.params().p
+    h = P["UNLOADED_RADIUS"] - 4000.0 / P["VERTICAL_STIFFNESS"]
+    Om = V / 0.305
+    Fz = []
+    for n in range(int(0.3 / dt)):
+        t = n * dt
+        x = V * t
+        bump = 0.01 if 1.0 <= x < 1.05 else 0.0
+        inp = WheelInput(np.array([[x, 0.0, h]]), np.array([[0.0, 0.0, 0.0, 1.0]]),
+                         np.array([[V, 0.0, 0.0]]), np.array([[0.0, Om, 0.0]]),
+                         np.array([[x, 0.0, bump]]), np.array([[0.0, 0.0, 1.0]]))
+        o = tire.step(inp, dt if n else 0.0)
+        Fz.append(o.force[0, 2])
+    t_after = int((1.05 / V + 0.005) / dt)        # 5 ms after the cleat has gone
+    return np.array(Fz[t_after:t_after + int(0.1 / dt)]), dt
+
+
+def test_cleat_excites_the_belt_above_15_Hz():
+    belt = Tire(BELT)
+    plain = Tire(dataclasses.replace(belt.params(), belt_dynamics=False))
+    fb, dt = cleat_run(belt)
+    fp, _ = cleat_run(plain)
+    assert np.all(np.isfinite(fb))
+    spec_b = np.abs(np.fft.rfft(fb - fb.mean()))
+    spec_p = np.abs(np.fft.rfft(fp - fp.mean()))
+    freq = np.fft.rfftfreq(len(fb), dt)
+    band = freq > 15.0
+    peak = freq[band][np.argmax(spec_b[band])]
+    assert 15.0 < peak < 150.0                                       # the belt rings
+    assert spec_b[band].max() > 20.0 * (spec_p[band].max() + 1e-9)   # the plain model does not
