@@ -34,7 +34,9 @@ from pac2002_ros.rig import run_timeseries
 from pac2002_ros.tire import Tire, WheelInput
 
 TIR = Path(__file__).resolve().parents[1] / "config" / "pac2002_235_60R16.tir"
+BELT_TIR = Path(__file__).resolve().parents[1] / "config" / "pac2002_205_55R16_belt.tir"
 MODES = (4, 14, 24, 25)
+BELT_STEP_TARGET_US = 200.0
 ACCURACY_MODES = (14, 24, 25)
 DTS = (0.001, 0.005, 0.01, 0.02)
 DT_REF = 0.0001
@@ -43,10 +45,10 @@ ACCURACY_TARGET = 0.01
 FZ, VX = 4000.0, 15.0
 
 
-def wheel_set(n: int) -> WheelInput:
+def wheel_set(n: int, h: float = 0.33) -> WheelInput:
     """n wheels rolling forward at 20 m/s: yawed 2 deg (slip angle), cambered 2 deg,
     spinning 2 % slower than free rolling (braking), centre 0.33 m above the road z = 0."""
-    V, h, yaw, camber = 20.0, 0.33, math.radians(-2.0), math.radians(2.0)
+    V, yaw, camber = 20.0, math.radians(-2.0), math.radians(2.0)
     cz, sz, cx, sx = math.cos(yaw), math.sin(yaw), math.cos(camber), math.sin(camber)
     R = np.array([[cz, -sz, 0.0], [sz, cz, 0.0], [0.0, 0.0, 1.0]]) @ \
         np.array([[1.0, 0.0, 0.0], [0.0, cx, -sx], [0.0, sx, cx]])      # yaw, then camber
@@ -77,16 +79,16 @@ def call_times(fn, steps: int, reps: int) -> tuple[float, float]:
     return statistics.median(times), min(times)
 
 
-def time_step(mode: int, n: int, steps: int, reps: int):
+def time_step(mode: int, n: int, steps: int, reps: int, tir=TIR, h=0.33, dt=0.001):
     """(median, min) seconds per Tire.step of n wheels, and the state class the mode runs."""
-    tire = Tire(TIR, sides=sides(n), use_mode=mode)
-    inp = wheel_set(n)
+    tire = Tire(tir, sides=sides(n), use_mode=mode)
+    inp = wheel_set(n, h)
     tire.step(inp, 0.0)
     for _ in range(20):                                   # warm-up, states settle a little
-        tire.step(inp, 0.001)
-    out = tire.step(inp, 0.001)
+        tire.step(inp, dt)
+    out = tire.step(inp, dt)
     assert np.all(np.isfinite(out.force)) and np.all(out.ok) and np.all(out.Fz > 0.0), mode
-    return (*call_times(lambda: tire.step(inp, 0.001), steps, reps),
+    return (*call_times(lambda: tire.step(inp, dt), steps, reps),
             type(getattr(tire, "_states", [None])[0]).__name__)
 
 
@@ -159,6 +161,15 @@ def main(argv=None) -> int:
             if mode == 25 and n == 4:
                 step25 = s_med * 1e6
 
+    print("\nbelt dynamics (config/pac2002_205_55R16_belt.tir, USE_MODE 24 internally),"
+          " Tire.step [us]:")
+    belt_us = {}
+    for dt in (0.001, 0.005):
+        for n in (1, 4):
+            s_med, s_min, _ = time_step(14, n, max(steps // 4, 50), reps, BELT_TIR, 0.298, dt)
+            belt_us[(dt, n)] = s_med * 1e6
+            print(f"  dt {dt * 1e3:g} ms, {n} wheel(s): {s_med * 1e6:8.1f} ({s_min * 1e6:6.1f})")
+
     print(f"\naccuracy: max |F(dt) - F({DT_REF * 1e3:g} ms)| / steady peak force, "
           "2 Hz 3 deg sine steer + braking ramp")
     print(f"{'USE_MODE':>8} {'dt [ms]':>8} {'|dFx|/Dx':>10} {'|dFy|/Dy':>10}")
@@ -175,6 +186,9 @@ def main(argv=None) -> int:
     ok_acc = worst <= ACCURACY_TARGET
     print(f"\ntarget: 4-wheel USE_MODE 25 step <= {STEP_TARGET_US:g} us: {step25:.1f} us "
           f"{'PASS' if ok_speed else 'FAIL'}")
+    b = belt_us[(0.005, 4)]
+    print(f"target: 4-wheel belt step (dt 5 ms) <= {BELT_STEP_TARGET_US:g} us: {b:.1f} us "
+          f"{'PASS' if b <= BELT_STEP_TARGET_US else 'FAIL'}")
     print(f"target: <= {ACCURACY_TARGET * 100:g} % of the steady force for dt <= 5 ms: "
           f"worst {worst * 100:.3f} % {'PASS' if ok_acc else 'FAIL'}")
     return 0
