@@ -12,7 +12,8 @@ with the bushing stiffness c (181)-(182), its speed dependence (177)-(180) and d
 residual spring and the torques of those forces about the belt centre (the contact point lies
 Re below it). The rim receives the bushing wrench c q + k q'.
 
-Local solver: sub-steps of at most H_BELT; in each the contact mass advances (its own
+Local solver: sub-steps of at most H_BELT, the rim's inputs interpolated linearly from the
+previous step's to the new ones (first-order hold); in each the contact mass advances (its own
 linearly implicit step) with the belt's slip velocities, then every belt degree of freedom
 advances by the exact solution of its damped oscillator with the force held over the
 sub-step — exact natural frequencies and damping, stable for any sub-step. The gyroscopic
@@ -92,11 +93,13 @@ class BeltState:
         self.w = [0.0] * 6
         self.contact = ContactMassState(turn_slip, h_max=H_BELT)
         self.rim = (0.0,) * 6              # bushing wrench on the rim: Fx, Fy, Fz, Tx, Ty, Tz
+        self._prev_in = None               # rim inputs of the previous step (first-order hold)
 
     def relax_to_zero(self):
         self.q, self.w = [0.0] * 6, [0.0] * 6
         self.contact.relax_to_zero()
         self.rim = (0.0,) * 6
+        self._prev_in = None
 
     def stiffness(self, B, Omega):
         """(177)-(180): radial and torsional stiffness fall with speed and belt deflection."""
@@ -123,12 +126,14 @@ class BeltState:
         # equals (8): F_res = F8(rho) + c_res (z* - z_b), z* = F8(rho)/c_bz (decisions.md)
         F8 = Fz_of(rho) if rho > 0.0 else 0.0
         k8 = (Fz_of(rho + 1e-6) - F8) / 1e-6 if F8 > 0.0 else 0.0
+        old = inputs if (self._prev_in is None or n_sub == 0) else self._prev_in
         for step in range(max(n_sub, 1)):
             c = self.stiffness(B, Omega)
             q, w = self.q, self.w
+            frac = (step + 1) / n_sub if n_sub else 1.0
+            Vx, Vsx, Vsy, psi_dot, spin_g = (a + frac * (b - a) for a, b in zip(old, inputs))
             c_res = k8 * c[ZB] / (c[ZB] - k8) if c[ZB] > 1.01 * k8 else 100.0 * k8
             Fres = max(F8 + c_res * (F8 / c[ZB] - q[ZB]), 0.0) if F8 > 0.0 else 0.0
-            Vx, Vsx, Vsy, psi_dot, spin_g = inputs
             if Fres > 0.0:
                 belt_in = (Vx, Vsx + w[XB] - w[TB] * Re, Vsy + w[YB] + Re * w[GB],
                            psi_dot + w[PB], spin_g)
@@ -152,6 +157,7 @@ class BeltState:
             new = [oscillator(q[j], w[j], m[j], k[j], c[j], F[j], h) for j in range(6)]
             self.q = [a for a, _ in new]
             self.w = [b for _, b in new]
+        self._prev_in = inputs
         c = self.stiffness(B, Omega)
         self.rim = tuple(ci * qi + ki * wi for ci, qi, ki, wi in zip(c, self.q, k, self.w))
         return self.rim

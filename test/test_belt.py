@@ -107,3 +107,27 @@ def test_cleat_excites_the_belt_above_15_Hz():
     peak = freq[band][np.argmax(spec_b[band])]
     assert 15.0 < peak < 150.0                                       # the belt rings
     assert spec_b[band].max() > 20.0 * (spec_p[band].max() + 1e-9)   # the plain model does not
+
+
+def test_belt_local_solver_accuracy_at_simulator_steps():
+    """A 2 Hz 3 deg sine steer with a braking ramp at 15 m/s: dt = 1 and 5 ms within 1 % of
+    the steady peak forces of a 0.1 ms reference (deterministic: a rerun is identical)."""
+    import pac2002_ros as pac
+    from pac2002_ros.rig import run_timeseries
+
+    def forces(dt):
+        t = np.arange(int(round(0.6 / dt)) + 1) * dt
+        a = math.radians(3.0) * np.sin(2 * math.pi * 2.0 * t)
+        k = -0.08 * np.minimum(t / 0.5, 1.0)
+        o = run_timeseries(Tire(BELT), t, 15.0, 4000.0, alpha=a, kappa=k)
+        return o["Fx"], o["Fy"]
+    r = pac.steady_state(pac.load_tire(BELT), 4000.0, 0.0, 0.0, Vx=15.0)
+    Dx, Dy = float(r.mux) * 4000.0, float(r.muy) * 4000.0
+    fx0, fy0 = forces(1e-4)
+    for dt in (0.001, 0.005):
+        s = int(round(dt / 1e-4))
+        fx, fy = forces(dt)
+        assert np.max(np.abs(fx - fx0[::s])) < 0.01 * Dx
+        assert np.max(np.abs(fy - fy0[::s])) < 0.01 * Dy
+    again = forces(0.005)
+    assert np.array_equal(again[1], fy)
