@@ -176,41 +176,49 @@ def steady_state(tp: TireParams, Fz, kappa, alpha, gamma=0.0, Vx=None, phi=0.0,
         Vx = P["LONGVL"]
     if pressure is None:
         pressure = default_pressure(P)
-    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in
-                                   (Fz, kappa, alpha, gamma, Vx, phi, pressure)))
-    for name, a in zip(("Fz", "kappa", "alpha", "gamma", "Vx", "phi", "pressure"), arrays):
+    mode = abs(tp.use_mode if use_mode is None else int(use_mode))
+    digit = mode % 10
+    inputs = (Fz, kappa, alpha, gamma, Vx, phi, pressure)
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in inputs))
+    shape = arrays[0].shape
+    size = arrays[0].size
+    if size <= SCALAR_MAX_POINTS:
+        # a few points: Python floats, several times faster than numpy's call overhead
+        cols_in = [a.ravel().tolist() for a in arrays]
+        for name, col in zip(INPUT_NAMES, cols_in):
+            if not all(map(math.isfinite, col)):
+                raise ValueError(f"steady_state: {name} contains NaN or inf")
+        if P.get("IP_NOM", 0.0) > 0.0 and min(cols_in[6]) <= 0.0:
+            raise ValueError("steady_state: pressure must be > 0")
+        points = list(zip(*cols_in))
+        counts = _clip_counts_points(tp, points)
+        rows = [_point(tp, P, *pt, digit, mode) for pt in points]
+        cols = [np.array([r[k] for r in rows], float).reshape(shape) for k in range(13)]
+        return SteadyState(*cols, n_clipped=counts.pop("any"), clipped=counts)
+    for name, a in zip(INPUT_NAMES, arrays):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"steady_state: {name} contains NaN or inf")
     Fz, kappa, alpha, gamma, Vx, phi, pressure = arrays
     if P.get("IP_NOM", 0.0) > 0.0 and np.any(pressure <= 0.0):
         raise ValueError("steady_state: pressure must be > 0")
-    mode = abs(tp.use_mode if use_mode is None else int(use_mode))
-    digit = mode % 10
     counts = clip_counts(tp, Fz, kappa, alpha, gamma)
-    if Fz.size <= SCALAR_MAX_POINTS:
-        # a few points: the float path is several times faster than numpy's call overhead
-        rows = [_point(tp, P, *(float(a.flat[j]) for a in arrays), digit, mode)
-                for j in range(Fz.size)]
-        cols = [np.array([r[k] for r in rows], float).reshape(Fz.shape) for k in range(13)]
-    else:
-        # blocks that stay in the CPU cache: about 2x faster than whole-array passes at 1e6
-        flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
-        cols = [np.empty(Fz.size) for _ in range(13)]
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            for lo in range(0, Fz.size, BLOCK):
-                fz, k, a, g, vx, ph, p = (x[lo:lo + BLOCK] for x in flat)
-                out = (*evaluate(tp, P, fz, k, a, g, vx, ph, p, digit, NP, scale_low_speed=mode < 10),
-                       *_relaxation(tp, P, fz, g, p, NP))
-                for col, o in zip(cols, out):
-                    col[lo:lo + BLOCK] = o
-        cols = [c.reshape(Fz.shape) for c in cols]
-    return SteadyState(*cols, n_clipped=counts.pop("any"), clipped=counts)
-
+    # blocks that stay in the CPU cache: about 2x faster than whole-array passes at 1e6
+    flat = [np.ascontiguousarray(a).reshape(-1) for a in arrays]
+    cols = [np.empty(size) for _ in range(13)]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for lo in range(0, size, BLOCK):
+            fz, k, a, g, vx, ph, p = (x[lo:lo + BLOCK] for x in flat)
+            out = (*evaluate(tp, P, fz, k, a, g, vx, ph, p, digit, NP, scale_low_speed=mode < 10),
+                   *_relaxation(tp, P, fz, g, p, NP))
+            for col, o in zip(cols, out):
+                col[lo:lo + BLOCK] = o
+    return SteadyState(*(c.reshape(shape) for c in cols), n_clipped=counts.pop("any"), clipped=counts)
 
 BLOCK = 8192
 
 
 SCALAR_MAX_POINTS = 16
+INPUT_NAMES = ("Fz", "kappa", "alpha", "gamma", "Vx", "phi", "pressure")
 
 
 def _relaxation(tp, P, Fz, gamma, pressure, xp):
@@ -227,6 +235,21 @@ def _point(tp, P, Fz, kappa, alpha, gamma, Vx, phi, pressure, digit, mode):
 
 def default_pressure(P) -> float:
     return P.get("IP", P.get("IP_NOM", 0.0))
+
+
+def _clip_counts_points(tp: TireParams, points) -> dict:
+    """clip_counts for a few points given as (Fz, kappa, alpha, gamma, ...) tuples."""
+    kmin, kmax, amin, amax, gmin, gmax, fzmin, fzmax = limits(tp)
+    n = {"kappa": 0, "alpha": 0, "gamma": 0, "Fz": 0, "any": 0}
+    for Fz, k, a, g, *_ in points:
+        if Fz <= 0.0:
+            continue
+        hit = (not kmin <= k <= kmax, not amin <= a <= amax, not gmin <= g <= gmax,
+               not fzmin <= Fz <= fzmax)
+        for key, h in zip(("kappa", "alpha", "gamma", "Fz"), hit):
+            n[key] += h
+        n["any"] += any(hit)
+    return n
 
 
 def clip_counts(tp: TireParams, Fz, kappa, alpha, gamma) -> dict:
