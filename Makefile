@@ -20,7 +20,7 @@ test: setup
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
 demo: setup
-	$(VENV)/bin/pac2002-demo
+	$(PY) -m pac2002_bridge.demo
 
 bench: setup
 	$(PY) bench/steady_state.py

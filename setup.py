@@ -8,7 +8,8 @@ PACKAGE = "pac2002_ros"
 setup(
     name=PACKAGE,
     version="0.1.0",
-    packages=find_packages(include=["pac2002_ros", "pac2002_ros.*", "msg_adapters", "msg_adapters.*"]),
+    packages=find_packages(include=["pac2002_ros", "pac2002_ros.*", "msg_adapters", "msg_adapters.*",
+                                    "pac2002_bridge", "pac2002_bridge.*"]),
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
@@ -31,8 +32,14 @@ setup(
         "console_scripts": [
             "pac2002-eval = pac2002_ros.cli.eval_cli:main",
             "pac2002-check = pac2002_ros.cli.check_cli:main",
-            "pac2002-demo = pac2002_ros.cli.demo_cli:main",
+            "pac2002-demo = pac2002_bridge.demo:main",
             "pac2002_node = pac2002_ros.node:main",
+            "pac2002-replay = pac2002_bridge.cli:replay_main",
+            "pac2002-compare = pac2002_bridge.cli:compare_main",
+            "pac2002-rig = pac2002_bridge.rig:main",
+            "pac2002-play = pac2002_bridge.play:main",
+            "pac2002-record = pac2002_bridge.play:record_main",
+            "pac2002-plot = pac2002_bridge.plot:main",
         ],
     },
 )

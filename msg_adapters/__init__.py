@@ -46,13 +46,18 @@ stamp arguments: builtin_interfaces/Time or integer nanoseconds.
 from .inputs import (BodyState, RoadPlane, flat_road, header_info, multidof_to_states,
                      odometry_to_state, road_from_pose, road_from_transform, roads_from_multidof,
                      rotate, stamp_to_ns, stamp_to_sec)
-from .outputs import (SLIP_FIELDS, SLIP_LABEL, Built, contact_wrench_stamped, diagnostic_array,
+from .outputs import (BELT_FIELDS, SLIP_FIELDS, SLIP_LABEL, Built, contact_wrench_stamped, diagnostic_array,
                       slip_state_array, slip_state_fields, to_time, wrench_stamped)
 
 __all__ = [
-    "BodyState", "Built", "RoadPlane", "SLIP_FIELDS", "SLIP_LABEL", "contact_wrench_stamped",
+    "BELT_FIELDS", "BodyState", "Built", "RoadPlane", "SLIP_FIELDS", "SLIP_LABEL", "contact_wrench_stamped",
     "diagnostic_array", "flat_road", "header_info", "multidof_to_states", "odometry_to_state",
     "road_from_pose", "road_from_transform", "roads_from_multidof", "rotate",
     "slip_state_array", "slip_state_fields", "stamp_to_ns", "stamp_to_sec", "to_time",
     "wrench_stamped",
 ]
+# Model states -> input messages (rigs, replays, tests): see msg_adapters/states.py.
+from .states import (clock, multidof_joint_state, normal_quaternion, odometry, road_contacts,
+                     road_pose, time_msg)
+__all__ += ["clock", "multidof_joint_state", "normal_quaternion", "odometry", "road_contacts",
+            "road_pose", "time_msg"]

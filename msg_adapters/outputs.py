@@ -14,6 +14,10 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 SLIP_FIELDS = ("kappa", "alpha", "gamma", "phi", "Fz", "Vx", "Re", "rho", "kappa_t", "alpha_t",
                "in_contact")
 SLIP_LABEL = ",".join(SLIP_FIELDS)
+# With belt dynamics the slip message carries the belt's 6 positions and 6 velocities
+# relative to the rim after SLIP_FIELDS (label lists them too).
+BELT_FIELDS = tuple(f"belt_{q}" for q in ("x", "y", "z", "gamma", "theta", "psi")) + \
+    tuple(f"belt_d{q}" for q in ("x", "y", "z", "gamma", "theta", "psi"))
 
 # Window counters that make a wheel's status WARN when non-zero.
 WARN_KEYS = ("rejected", "nonfinite_replaced")
@@ -70,9 +74,10 @@ def contact_wrench_stamped(stamp, frame_id: str, Fx, Fy, Fz, Mx, My, Mz) -> Buil
     return wrench_stamped(stamp, frame_id, (Fx, Fy, Fz), (Mx, My, Mz))
 
 
-def slip_state_array(values: Mapping[str, float] | Sequence[float]) -> Built:
+def slip_state_array(values: Mapping[str, float] | Sequence[float], belt=None) -> Built:
     """Float64MultiArray with the 11 values of SLIP_FIELDS in that order (a mapping by name
-    or a sequence in order); layout.dim[0] = (label=SLIP_LABEL, size=11, stride=11).
+    or a sequence in order), then, with belt dynamics, the 12 BELT_FIELDS values (`belt`);
+    layout.dim[0] = (label=the field names joined by ',', size, stride).
     in_contact is written as 1.0 / 0.0."""
     if isinstance(values, Mapping):
         missing = [k for k in SLIP_FIELDS if k not in values]
@@ -85,10 +90,15 @@ def slip_state_array(values: Mapping[str, float] | Sequence[float]) -> Built:
             raise ValueError(f"slip_state_array: expected {len(SLIP_FIELDS)} values, got {len(seq)}")
     flag = float(seq[-1])
     seq[-1] = 1.0 if math.isfinite(flag) and flag != 0.0 else 0.0
+    label = SLIP_LABEL
+    if belt is not None:
+        if len(belt) != len(BELT_FIELDS):
+            raise ValueError(f"slip_state_array: expected {len(BELT_FIELDS)} belt values")
+        seq += [float(b) for b in belt]
+        label = SLIP_LABEL + "," + ",".join(BELT_FIELDS)
     data, bad = _clean(seq)
     msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label=SLIP_LABEL, size=len(SLIP_FIELDS),
-                                          stride=len(SLIP_FIELDS))]
+    msg.layout.dim = [MultiArrayDimension(label=label, size=len(seq), stride=len(seq))]
     msg.layout.data_offset = 0
     msg.data = data
     return Built(msg, bad)

@@ -131,3 +131,30 @@ def test_belt_local_solver_accuracy_at_simulator_steps():
         assert np.max(np.abs(fy - fy0[::s])) < 0.01 * Dy
     again = forces(0.005)
     assert np.array_equal(again[1], fy)
+
+
+def test_node_core_serves_the_belt_file_with_belt_states_on_the_slip_topic():
+    """The node's serving core (the same code the live node runs) with the belt file: the
+    published wrench is the rim's (finite), and the slip message carries the 12 belt states."""
+    import msg_adapters as ma
+    from nav_msgs.msg import Odometry
+    from pac2002_bridge.core import TireCore
+
+    core = TireCore({"tire_property_file": str(BELT), "wheels": ["fl"], "wheel_sides": ["left"]})
+    msgs = []
+    for n in range(20):
+        m = Odometry()
+        m.header.frame_id, m.child_frame_id = "odom", "fl"
+        m.header.stamp.sec, m.header.stamp.nanosec = 1, n * 1_000_000
+        m.pose.pose.position.z = 0.298
+        m.pose.pose.position.x = 15.0 * n * 1e-3
+        m.pose.pose.orientation.w = 1.0
+        m.twist.twist.linear.x = 15.0                 # body frame (child_frame_id)
+        m.twist.twist.angular.y = 15.0 / 0.305
+        msgs = core.handle("wheels/fl/odom", m)
+    slip = next(msg for topic, msg in msgs if topic.endswith("slip"))
+    fields = ma.slip_state_fields(slip)
+    assert all(k in fields for k in ma.BELT_FIELDS)
+    assert fields["belt_z"] > 0.0                    # the road pushes the belt up towards the rim
+    wrench = next(msg for topic, msg in msgs if topic.endswith("/wrench"))
+    assert 3000.0 < wrench.wrench.force.z < 5000.0

@@ -1,0 +1,89 @@
+"""Trivial relay node: the baseline of bench/node_latency.py.
+
+    .venv/bin/python bench/relay_node.py [--layout per_wheel|aggregated] [--depth 1000]
+        [--wheels fl,fr,rl,rr] [--ros-args -r __ns:=/vehicle ...]
+
+Same inputs as the pac2002 node (per_wheel: wheels/<name>/odom nav_msgs/Odometry;
+aggregated: wheel_states sensor_msgs/MultiDOFJointState), deserialised the same way (typed
+subscriptions), and per wheel one constant geometry_msgs/WrenchStamped out on
+wheels/<name>/wrench, stamped with the input's header (stamp and frame_id), exactly as the
+node stamps its wrenches. No model, no contact_wrench/slip outputs, no parameters, no
+diagnostics: what is left is the executor and the message (de)serialisation. Same executor
+and spin loop as the node (pac2002_ros.node.make_executor / spin). SIGINT: clean exit 0.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rclpy.utilities import remove_ros_args
+from sensor_msgs.msg import MultiDOFJointState
+
+from pac2002_ros.node import make_executor, spin
+
+FORCE = (100.0, -50.0, 4000.0)      # the constant wrench published [N]
+TORQUE = (1.0, 2.0, 3.0)            # [N m]
+
+
+class Relay(Node):
+    def __init__(self, layout: str, wheels: list[str], depth: int):
+        super().__init__("relay")
+        qos = QoSProfile(depth=depth)
+        self._out = {}
+        for w in wheels:
+            m = WrenchStamped()
+            m.wrench.force.x, m.wrench.force.y, m.wrench.force.z = FORCE
+            m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z = TORQUE
+            self._out[w] = (self.create_publisher(WrenchStamped, f"wheels/{w}/wrench", qos), m)
+        if layout == "per_wheel":
+            for w in wheels:
+                self.create_subscription(Odometry, f"wheels/{w}/odom",
+                                         lambda msg, w=w: self._relay(w, msg.header), qos)
+        elif layout == "aggregated":
+            self.create_subscription(MultiDOFJointState, "wheel_states", self._on_states, qos)
+        else:
+            raise ValueError(f"unknown layout '{layout}'")
+        self.get_logger().info(f"relay: {layout} layout, wheels {', '.join(wheels)}, depth {depth}")
+
+    def _relay(self, wheel: str, header):
+        pub, m = self._out[wheel]
+        m.header = header
+        pub.publish(m)
+
+    def _on_states(self, msg):
+        for name in msg.joint_names:
+            if name in self._out:
+                self._relay(name, msg.header)
+
+
+def main(args=None) -> int:
+    argv = list(sys.argv if args is None else args)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--layout", default="per_wheel", choices=("per_wheel", "aggregated"))
+    ap.add_argument("--depth", type=int, default=1000)
+    ap.add_argument("--wheels", default="fl,fr,rl,rr")
+    opts = ap.parse_args(remove_ros_args(argv)[1:])
+    rclpy.init(args=argv)
+    node = None
+    try:
+        node = Relay(opts.layout, opts.wheels.split(","), opts.depth)
+        executor, _ = make_executor()
+        executor.add_node(node)
+        spin(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

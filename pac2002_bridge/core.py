@@ -1,0 +1,871 @@
+"""TireCore: everything the pac2002 node does with a message, without a node or DDS.
+
+`pac2002_ros.node.Pac2002Node` declares the ROS parameters, builds one TireCore from their
+values, subscribes to `core.input_topics()`, forwards every message to the core and
+publishes what the core returns. `pac2002-replay` / `pac2002_bridge.api.replay` feed the
+messages of a bag through the same class: the offline replay runs the live node's code.
+
+    core = TireCore({"input_layout": "aggregated", "scaling.LMUY": 0.9})
+    outs = core.handle("wheel_states", msg)   # -> [(topic, message), ...]
+
+Parameters: the node's names, defaults and checks (config/pac2002.yaml lists them all).
+A plain dict, nested dicts allowed (`{"scaling": {"LMUY": 0.9}}` = `scaling.LMUY`); ints are
+accepted for doubles. Unknown names are ignored with a warning (as the node does).
+
+Inputs (topics relative to the node's namespace)
+    per_wheel:  wheels/<name>/odom (nav_msgs/Odometry), wheels/<name>/road (PoseStamped)
+    aggregated: wheel_states, road_contacts (sensor_msgs/MultiDOFJointState)
+Outputs returned for an input, in this order per wheel: wheels/<name>/wrench,
+wheels/<name>/contact_wrench (WrenchStamped), wheels/<name>/slip (Float64MultiArray).
+Road messages return [] (they only change the road used by later states).
+
+Diagnostics: the core keeps the per-window counters; it never looks at a clock.
+`diagnostics(stamp, window_s)` returns [("/diagnostics", DiagnosticArray)] for the window
+just ended (window_s = its length, for input_rate_hz) and starts a new window. The live node
+calls it from its steady-clock timer every `diagnostics_period` s, stamped with the node's
+clock; the replay calls it at the same period on the bag's time axis (bag time
+t0 + k * diagnostics_period, t0 = the first input's bag time).
+
+Parameter changes: `set_parameters({...})` validates every value first (all or nothing,
+`ParameterError` with the reason) and stages them; they reach the model together right
+before the next step, never in the middle of one.
+
+This module uses message packages and msg_adapters, never rclpy.node.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import re
+import threading
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import MultiDOFJointState
+from std_msgs.msg import Float64MultiArray
+
+import msg_adapters as ma
+from pac2002_ros import resources
+from pac2002_ros.params import SCALING_FACTORS
+from pac2002_ros.tire import Tire, WheelInput
+
+NODE_NAME = "pac2002"
+DEFAULT_WHEELS = ["fl", "fr", "rl", "rr"]
+LAYOUTS = ("per_wheel", "aggregated")
+STAMP_REPEATS = "stamp repeats the previous one"
+STAMP_BACKWARDS = "stamp went backwards"
+VALID_USE_MODES = frozenset((0, 1, 2, 3, 4, 11, 12, 13, 14, 15, 21, 22, 23, 24, 25))
+PRESSURE_MAX = 1e7          # [Pa]
+FRICTION_MAX = 10.0
+DIAGNOSTICS_TOPIC = "/diagnostics"
+# names a parameter dict may carry that belong to rclpy, not to the core
+ROS_PARAMETERS = ("use_sim_time", "start_type_description_service")
+
+SCALING_DESCRIPTIONS = {
+    "LFZO": "nominal (rated) load", "LIP": "nominal inflation pressure",
+    "LCZ": "vertical stiffness", "LCX": "shape factor Cx", "LMUX": "peak friction mu_x",
+    "LEX": "curvature factor Ex", "LKX": "longitudinal slip stiffness Kx",
+    "LHX": "horizontal shift SHx", "LVX": "vertical shift SVx",
+    "LGAX": "inclination factor for Fx", "LCY": "shape factor Cy",
+    "LMUY": "peak friction mu_y", "LEY": "curvature factor Ey",
+    "LKY": "cornering stiffness Ky", "LHY": "horizontal shift SHy",
+    "LVY": "vertical shift SVy", "LGAY": "inclination factor for Fy",
+    "LKG": "camber stiffness", "LTR": "peak of the pneumatic trail",
+    "LRES": "offset of the residual torque Mzr", "LGAZ": "inclination factor for Mz",
+    "LMX": "overturning couple stiffness", "LVMX": "overturning couple vertical shift",
+    "LMY": "rolling resistance moment", "LXAL": "alpha influence on Fx(kappa)",
+    "LYKA": "kappa influence on Fy(alpha)", "LVYKA": "kappa-induced ply-steer Fy",
+    "LS": "moment arm of Fx (Mz)", "LSGKP": "longitudinal relaxation length",
+    "LSGAL": "lateral relaxation length", "LGYR": "gyroscopic torque",
+}
+SHIFT_FACTORS = frozenset({"LHX", "LVX", "LHY", "LVY", "LVYKA", "LVMX", "LRES"})
+POSITIVE_FACTORS = frozenset({"LFZO", "LIP", "LCZ", "LSGKP", "LSGAL"})   # divisors: > 0
+
+
+def scaling_range(name: str) -> tuple[float, float]:
+    """Allowed range of a scaling factor parameter (enforced by the descriptor)."""
+    if name in SHIFT_FACTORS:
+        return -10.0, 10.0
+    if name in POSITIVE_FACTORS:
+        return 0.01, 10.0
+    return 0.0, 10.0
+
+
+class StartupError(RuntimeError):
+    """A configuration the node cannot start with (one line, shown by main)."""
+
+
+class ParameterError(ValueError):
+    """A parameter change rejected by `TireCore.set_parameters` (nothing was applied)."""
+
+
+def _one_line(e: BaseException) -> str:
+    text = " ".join(str(e).split())
+    return text or type(e).__name__
+
+
+def _stats_value(tire, key: str) -> int:
+    """A counter of tire.stats (a dict, or an object with attributes)."""
+    s = tire.stats
+    if isinstance(s, dict):
+        return int(s.get(key, 0))
+    return int(getattr(s, key, 0))
+
+
+# ---------------------------------------------------------------------------- parameters
+@dataclass(frozen=True)
+class ParameterSpec:
+    """One node parameter: name, default (a value, or a function of the values declared
+    before it), description, type, read-only flag, range / constraint text."""
+    name: str
+    default: Any
+    description: str
+    type: str                      # 'string' 'bool' 'integer' 'double' 'string_array' 'double_array'
+    read_only: bool = True
+    range: tuple[float, float] | None = None
+    constraints: str = ""
+
+    def default_for(self, values: Mapping[str, Any]):
+        return self.default(values) if callable(self.default) else self.default
+
+
+def _default_tir(_values) -> str:
+    try:
+        return str(resources.default_tir_path())
+    except OSError:
+        return ""
+
+
+def _default_sides(values) -> list[str]:
+    return [("left", "right")[i % 2] for i in range(len(values.get("wheels", DEFAULT_WHEELS)))]
+
+
+STATIC_PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec("tire_property_file", _default_tir,
+                  "PAC2002 .tir property file (absolute, or a file name of the shipped config "
+                  "directory; empty: the shipped default)", "string"),
+    ParameterSpec("wheels", list(DEFAULT_WHEELS),
+                  "wheel names: topics wheels/<name>/..., joint names in the aggregated layout",
+                  "string_array"),
+    ParameterSpec("wheel_sides", _default_sides,
+                  "mounting side of each wheel, 'left' or 'right' (same length as wheels)",
+                  "string_array"),
+    ParameterSpec("use_mode", -1, "USE_MODE override (0-4, 11-15, 21-25; negative: mirrored); "
+                  "-1: the file's USE_MODE", "integer"),
+    ParameterSpec("input_layout", "per_wheel",
+                  "'per_wheel' (wheels/<name>/odom) or 'aggregated' (wheel_states)", "string"),
+    ParameterSpec("twist_in_child_frame", True,
+                  "true: twists are in the wheel body frame (nav_msgs child_frame_id); "
+                  "false: already in header.frame_id", "bool"),
+    ParameterSpec("road.default_height", 0.0,
+                  "height z of the flat road used while no road message arrived [m]", "double"),
+    ParameterSpec("max_dt", 0.1, "a stamp gap above this [s] re-initialises the transient "
+                  "states", "double"),
+    ParameterSpec("diagnostics_period", 1.0, "period of /diagnostics [s] (steady clock)",
+                  "double"),
+)
+STATIC_NAMES = tuple(s.name for s in STATIC_PARAMETERS)
+DYNAMIC_NAMES = ("road.friction", *(f"scaling.{k}" for k in SCALING_FACTORS),
+                 "inflation_pressure")
+
+
+def flatten_parameters(params: Mapping[str, Any] | None, prefix: str = "") -> dict[str, Any]:
+    """{'scaling': {'LMUY': 0.9}} -> {'scaling.LMUY': 0.9} (ROS parameter YAML nesting)."""
+    out: dict[str, Any] = {}
+    for k, v in (params or {}).items():
+        name = f"{prefix}{k}"
+        if isinstance(v, Mapping):
+            out.update(flatten_parameters(v, name + "."))
+        else:
+            out[name] = v
+    return out
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, (bool, np.bool_))
+
+
+def _coerce(name: str, v, kind: str):
+    """Loose dict/YAML values -> the node's parameter types (StartupError-free: returns
+    the value unchanged when it cannot be coerced; the checks then name the problem)."""
+    if kind == "double" and _is_int(v):
+        return float(v)
+    if kind == "double" and isinstance(v, np.floating):
+        return float(v)
+    if kind == "double_array" and isinstance(v, (list, tuple, np.ndarray)):
+        return [float(x) if (_is_int(x) or isinstance(x, np.floating)) else x for x in v]
+    if kind == "string_array" and isinstance(v, tuple):
+        return list(v)
+    if kind == "integer" and isinstance(v, np.integer):
+        return int(v)
+    return v
+
+
+_TYPE_CHECKS: dict[str, Callable[[Any], bool]] = {
+    "string": lambda v: isinstance(v, str),
+    "bool": lambda v: isinstance(v, (bool, np.bool_)),
+    "integer": _is_int,
+    "double": lambda v: isinstance(v, float),
+    "string_array": lambda v: isinstance(v, list) and all(isinstance(x, str) for x in v),
+    "double_array": lambda v: isinstance(v, list),
+}
+
+
+def resolve_tir(tir: str) -> str:
+    """Absolute path of a tire_property_file value ('' -> the shipped default; a bare file
+    name -> the shipped config directory when no such file exists relative to the cwd)."""
+    if not tir:
+        try:
+            return str(resources.default_tir_path())
+        except OSError as e:
+            raise StartupError(f"no tire_property_file given and {_one_line(e)}") from None
+    p = Path(tir).expanduser()
+    if not p.is_absolute() and not p.exists():
+        try:
+            shipped = resources.config_dir() / tir
+        except OSError:
+            shipped = None
+        if shipped is not None and shipped.is_file():
+            p = shipped
+    if not p.is_file():
+        raise StartupError(f"tire_property_file '{tir}': no such file")
+    return str(p)
+
+
+def check_static(name: str, v, values: Mapping[str, Any]) -> None:
+    """Start-up check of one read-only parameter (values: the ones checked before it).
+    Raises StartupError with the node's messages."""
+    if name == "wheels":
+        if not v:
+            raise StartupError("parameter 'wheels' must name at least one wheel")
+        for w in v:
+            if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", w):
+                raise StartupError(f"parameter 'wheels': '{w}' is not a valid name "
+                                   "(letters, digits, '_', starting with a letter)")
+        if len(set(v)) != len(v):
+            raise StartupError(f"parameter 'wheels' has duplicate names: {list(v)}")
+    elif name == "wheel_sides":
+        sides = [s.lower() for s in v]
+        n = len(values.get("wheels", DEFAULT_WHEELS))
+        if len(sides) != n or any(s not in ("left", "right") for s in sides):
+            raise StartupError(f"parameter 'wheel_sides' must list 'left'/'right' once per "
+                               f"wheel ({n}), got {sides}")
+    elif name == "use_mode":
+        if v != -1 and abs(v) not in VALID_USE_MODES:
+            raise StartupError(f"parameter 'use_mode' must be -1 (from the file) or one of "
+                               f"0-4, 11-15, 21-25 (negative: mirrored), got {v}")
+    elif name == "input_layout":
+        if v not in LAYOUTS:
+            raise StartupError(f"parameter 'input_layout' must be one of {LAYOUTS}, got '{v}'")
+    elif name in ("road.default_height", "max_dt", "diagnostics_period"):
+        if not math.isfinite(v):
+            raise StartupError(f"parameter '{name}' must be finite, got {v}")
+        if name == "max_dt" and not v > 0.0:
+            raise StartupError(f"parameter 'max_dt' must be > 0, got {v}")
+        if name == "diagnostics_period" and not v > 0.0:
+            raise StartupError(f"parameter 'diagnostics_period' must be > 0, got {v}")
+
+
+# ---------------------------------------------------------------------------- wheels
+_COUNTERS = ("inputs", "rejected", "clipped", "resets", "airborne", "low_speed", "reversing",
+             "nonfinite_replaced")
+
+
+class _Wheel:
+    """Per-wheel bookkeeping: output topics, stamps, road, counters."""
+
+    def __init__(self, index: int, name: str, side: str):
+        self.index, self.name, self.side = index, name, side
+        self.contact_frame = f"{name}_contact"
+        base = f"wheels/{name}"
+        self.topic_wrench = f"{base}/wrench"
+        self.topic_contact = f"{base}/contact_wrench"
+        self.topic_slip = f"{base}/slip"
+        self.tire: Tire | None = None
+        self.last_ns: int | None = None       # last accepted (stepped) stamp
+        self.reinit = False
+        self.road: ma.RoadPlane | None = None
+        self.road_frame = ""
+        self.prev_rx_ns: int | None = None    # last received stamp (for gap statistics)
+        self.last_reason = ""
+        self.total = dict.fromkeys(_COUNTERS, 0)
+        self.new_window()
+
+    def new_window(self):
+        self.window = dict.fromkeys(_COUNTERS, 0)
+        self.reasons: dict[str, int] = {}
+        self.max_gap_ns = 0
+
+    def count(self, key: str, n: int = 1):
+        self.window[key] += n
+        self.total[key] += n
+
+    def received(self, stamp_ns: int):
+        self.count("inputs")
+        if self.prev_rx_ns is not None and stamp_ns > self.prev_rx_ns:
+            self.max_gap_ns = max(self.max_gap_ns, stamp_ns - self.prev_rx_ns)
+        self.prev_rx_ns = stamp_ns
+
+    def reject(self, reason: str):
+        self.count("rejected")
+        self.reasons[reason] = self.reasons.get(reason, 0) + 1
+        self.last_reason = reason
+
+
+class InputTopic(NamedTuple):
+    """A topic the node subscribes to: relative name, message class, 'state' or 'road'
+    (the node gives states depth 10, roads depth 1), and the core method taking it."""
+    topic: str
+    msg_type: type
+    kind: str
+    handler: Callable[[Any], list]
+
+
+def input_topic_names(layout: str, wheels) -> dict[str, str]:
+    """{relative topic: msgtype} of the inputs of a layout (without building a core)."""
+    if layout == "per_wheel":
+        out = {}
+        for w in wheels:
+            out[f"wheels/{w}/odom"] = "nav_msgs/msg/Odometry"
+            out[f"wheels/{w}/road"] = "geometry_msgs/msg/PoseStamped"
+        return out
+    return {"wheel_states": "sensor_msgs/msg/MultiDOFJointState",
+            "road_contacts": "sensor_msgs/msg/MultiDOFJointState"}
+
+
+class _Logger:
+    """Default logger: Python logging under 'pac2002_bridge.core'."""
+
+    def __init__(self):
+        self._log = logging.getLogger("pac2002_bridge.core")
+
+    def info(self, text):
+        self._log.info(text)
+
+    def warning(self, text):
+        self._log.warning(text)
+
+    def error(self, text):
+        self._log.error(text)
+
+
+# ---------------------------------------------------------------------------- the core
+class TireCore:
+    """The PAC2002 node's serving logic (see the module docstring)."""
+
+    def __init__(self, params: Mapping[str, Any] | None = None, *, node_name: str = NODE_NAME,
+                 logger=None):
+        self.node_name = node_name
+        self.executor_name = ""
+        self.log = logger if logger is not None else _Logger()
+        self._throttle: dict[str, float] = {}
+        self._lock = threading.Lock()
+        self._pending_scaling: dict[str, float] = {}
+        self._pending_pressure: float | None = None
+        self._pending_friction: np.ndarray | None = None
+        flat = flatten_parameters(params)
+        unknown = sorted(k for k in flat if k not in STATIC_NAMES and k not in DYNAMIC_NAMES
+                         and k not in ROS_PARAMETERS and not k.startswith("qos_overrides."))
+        if unknown:                       # the node does the same with unknown overrides
+            self.log.warning(f"ignoring unknown parameters: {', '.join(unknown)}")
+        self._configure_static({k: v for k, v in flat.items() if k in STATIC_NAMES})
+        self._build_tires()
+        self._node_window = {"unknown_wheel_names": 0, "rejected": 0}
+        self._node_total = {"unknown_wheel_names": 0, "parameter_updates": 0}
+        self._node_last_reason = ""
+        self._agg_last_ns: int | None = None
+        self._agg_reinit = False
+        self.agg_roads: dict[str, tuple[ma.RoadPlane, str]] = {}
+        dynamic = {k: v for k, v in flat.items() if k in DYNAMIC_NAMES}
+        self.set_parameters(dynamic, startup=True)
+
+    # ------------------------------------------------------------------ configuration
+    def _configure_static(self, given: Mapping[str, Any]):
+        values: dict[str, Any] = {}
+        for spec in STATIC_PARAMETERS:
+            if spec.name in given:
+                v = _coerce(spec.name, given[spec.name], spec.type)
+                if not _TYPE_CHECKS[spec.type](v):
+                    raise StartupError(f"parameter '{spec.name}' must be a "
+                                       f"{spec.type.replace('_', ' ')}, got {v!r}")
+            else:
+                v = spec.default_for(values)
+            if spec.name == "wheels":
+                v = list(v)
+            check_static(spec.name, v, values)
+            values[spec.name] = v
+        self._static = values
+        self.tir_path = resolve_tir(values["tire_property_file"])
+        self.wheel_names = list(values["wheels"])
+        self.sides = [s.lower() for s in values["wheel_sides"]]
+        um = values["use_mode"]
+        self.use_mode = None if um == -1 else int(um)
+        self.layout = values["input_layout"]
+        self.twist_in_child = bool(values["twist_in_child_frame"])
+        self.max_dt = float(values["max_dt"])
+        self.diag_period = float(values["diagnostics_period"])
+        self._flat = ma.flat_road(values["road.default_height"])
+
+    def _build_tires(self):
+        n = len(self.wheel_names)
+        self.wheels = [_Wheel(i, w, s) for i, (w, s) in enumerate(zip(self.wheel_names,
+                                                                       self.sides))]
+        self.wheels_by_name = {w.name: w for w in self.wheels}
+        try:
+            if self.layout == "per_wheel":
+                for w in self.wheels:
+                    w.tire = Tire(self.tir_path, sides=[w.side], use_mode=self.use_mode,
+                                  max_dt=self.max_dt)
+                self._tires = [w.tire for w in self.wheels]
+                self._tire = None
+            else:
+                self._tire = Tire(self.tir_path, sides=self.sides, use_mode=self.use_mode,
+                                  max_dt=self.max_dt)
+                self._tires = [self._tire]
+        except Exception as e:
+            raise StartupError(f"tire_property_file '{self.tir_path}': {_one_line(e)}") from None
+        t0 = self._tires[0]
+        self.use_mode_used = getattr(t0, "use_mode", "?")
+        self._belt = bool(getattr(t0, "belt", False))      # slip messages carry the belt
+        try:
+            self._vxlow = float(t0.params(0).p.get("VXLOW", 1.0))
+        except Exception:
+            self._vxlow = 1.0
+        self._mu = np.ones(n)
+        self.file_scaling = {k: float(v) for k, v in t0.scaling.items()}
+        self.file_pressure = float(getattr(t0, "pressure", 0.0) or 0.0)
+        self.ranges: dict[str, tuple[float, float]] = {}
+        for name in SCALING_FACTORS:
+            default = self.file_scaling[name]
+            lo, hi = scaling_range(name)
+            if not lo <= default <= hi:             # the file's own value is always allowed
+                self.log.warning(f"{name} = {default} of the property file is outside "
+                                 f"[{lo}, {hi}]: range widened")
+                lo, hi = min(lo, default), max(hi, default)
+            self.ranges[name] = (lo, hi)
+
+    def dynamic_parameters(self) -> list[ParameterSpec]:
+        """The dynamic parameters with their defaults for this tire (the node declares them
+        after building the core, in this order)."""
+        n = len(self.wheels)
+        specs = [ParameterSpec(
+            "road.friction", [1.0] * n,
+            "road friction scale per wheel (multiplies LMUX and LMUY), "
+            f"0..{FRICTION_MAX}, one value per wheel", "double_array", read_only=False,
+            constraints=f"{n} finite values in [0, {FRICTION_MAX}]")]
+        for name in SCALING_FACTORS:
+            specs.append(ParameterSpec(
+                f"scaling.{name}", self.file_scaling[name],
+                f"PAC2002 scaling factor {name}: {SCALING_DESCRIPTIONS.get(name, '')}"
+                f" (default: the property file's value)", "double", read_only=False,
+                range=self.ranges[name]))
+        specs.append(ParameterSpec(
+            "inflation_pressure", self.file_pressure,
+            "inflation pressure [Pa] (default: the file's IP, else IP_NOM; 0 when "
+            "the file has neither: pressure terms unused); sets must be > 0", "double",
+            read_only=False, constraints=f"finite, 0 < p <= {PRESSURE_MAX:g}"))
+        return specs
+
+    def parameters(self) -> dict[str, Any]:
+        """Every parameter's current value (staged changes included), flat names."""
+        out = dict(self._static)
+        out["tire_property_file"] = self.tir_path
+        with self._lock:
+            mu = self._pending_friction if self._pending_friction is not None else self._mu
+            scaling = dict(self._tires[0].scaling, **self._pending_scaling)
+            pressure = self._pending_pressure
+        out["road.friction"] = [float(x) for x in mu]
+        for k in SCALING_FACTORS:
+            out[f"scaling.{k}"] = float(scaling[k])
+        out["inflation_pressure"] = float(
+            pressure if pressure is not None else getattr(self._tires[0], "pressure", 0.0) or 0.0)
+        return out
+
+    # ------------------------------------------------------------------ parameter changes
+    def _check_friction(self, values) -> str:
+        vals = list(values)
+        n = len(self.wheels)
+        if len(vals) != n:
+            return f"road.friction needs {n} values (one per wheel), got {len(vals)}"
+        if not all(isinstance(v, float) and math.isfinite(v) and 0.0 <= v <= FRICTION_MAX
+                   for v in vals):
+            return f"road.friction values must be finite and in [0, {FRICTION_MAX}], got {vals}"
+        return ""
+
+    def check_parameter(self, name: str, v) -> str:
+        """Why setting parameter `name` to `v` at run time is refused ('' when allowed).
+        Strict types (a double must be a float), as rclpy hands them over. Names the core
+        does not own (use_sim_time, qos_overrides...) are allowed."""
+        if name in STATIC_NAMES:
+            return f"{name} is read-only: set it at start-up"
+        if name.startswith("scaling."):
+            key = name[len("scaling."):]
+            if key not in self.ranges:
+                return f"{key} is not a PAC2002 scaling factor"
+            if not isinstance(v, float):
+                return f"{name} must be a double, got {type(v).__name__}"
+            if not math.isfinite(v):
+                return f"{name} must be finite, got {v}"
+            lo, hi = self.ranges[key]
+            if not lo <= v <= hi:
+                return f"{name} = {v} is out of range [{lo}, {hi}]"
+        elif name == "inflation_pressure":
+            if not isinstance(v, float) or not math.isfinite(v) or not 0.0 < v <= PRESSURE_MAX:
+                return (f"inflation_pressure must be a finite double in (0, {PRESSURE_MAX:g}] "
+                        f"Pa, got {v}")
+        elif name == "road.friction":
+            return self._check_friction(v)
+        return ""
+
+    def set_parameters(self, values: Mapping[str, Any], *, startup: bool = False) -> None:
+        """Stage changes of the dynamic parameters (scaling.*, inflation_pressure,
+        road.friction); they reach the model together right before the next step.
+        Every value is checked first: one bad value raises ParameterError (StartupError
+        with startup=True) and nothing is applied. Other names are ignored."""
+        flat = flatten_parameters(values)
+        staged: dict[str, Any] = {}
+        for name, v in flat.items():
+            if name.startswith("scaling.") or name in ("inflation_pressure", "road.friction"):
+                kind = "double_array" if name == "road.friction" else "double"
+                v = _coerce(name, v, kind)
+                if startup and name == "inflation_pressure":
+                    if v == self.file_pressure:
+                        continue                # the default: pressure terms as the file
+                    if not (isinstance(v, float) and math.isfinite(v)
+                            and 0.0 < v <= PRESSURE_MAX):
+                        raise StartupError(f"parameter 'inflation_pressure' must be in (0, "
+                                           f"{PRESSURE_MAX:g}] Pa, got {v}")
+                why = self.check_parameter(name, v)
+                if why:
+                    if startup:
+                        raise StartupError(why)
+                    raise ParameterError(why)
+                staged[name] = v
+            elif not startup and name in STATIC_NAMES:
+                raise ParameterError(self.check_parameter(name, v))
+        with self._lock:
+            for name, v in staged.items():
+                if name.startswith("scaling."):
+                    key = name[len("scaling."):]
+                    if startup and v == self.file_scaling[key]:
+                        continue
+                    self._pending_scaling[key] = float(v)
+                elif name == "inflation_pressure":
+                    self._pending_pressure = float(v)
+                else:
+                    self._pending_friction = np.array(list(v), float)
+                if not startup:
+                    self._node_total["parameter_updates"] += 1
+
+    def _apply_pending(self):
+        """Hand parameter changes to the model, right before a step (atomic between steps)."""
+        with self._lock:
+            scaling, self._pending_scaling = self._pending_scaling, {}
+            pressure, self._pending_pressure = self._pending_pressure, None
+            friction, self._pending_friction = self._pending_friction, None
+        if scaling:
+            for t in self._tires:
+                t.set_scaling(**scaling)
+        if pressure is not None and pressure > 0.0:
+            for t in self._tires:
+                t.set_pressure(pressure)
+        if friction is not None:
+            self._mu = friction
+
+    # ------------------------------------------------------------------ topics
+    def input_topics(self) -> list[InputTopic]:
+        """The topics the node subscribes to (relative names) and their handlers."""
+        if self.layout == "per_wheel":
+            out = []
+            for w in self.wheels:
+                base = f"wheels/{w.name}"
+                out.append(InputTopic(f"{base}/odom", Odometry, "state",
+                                      lambda m, w=w: self.on_odom(w.name, m)))
+                out.append(InputTopic(f"{base}/road", PoseStamped, "road",
+                                      lambda m, w=w: self.on_road(w.name, m)))
+            return out
+        return [InputTopic("wheel_states", MultiDOFJointState, "state", self.on_wheel_states),
+                InputTopic("road_contacts", MultiDOFJointState, "road", self.on_road_contacts)]
+
+    def output_topics(self) -> list[tuple[str, type]]:
+        """Every topic the node publishes: per wheel wrench, contact_wrench, slip (relative),
+        then /diagnostics (absolute)."""
+        out = []
+        for w in self.wheels:
+            out += [(w.topic_wrench, WrenchStamped), (w.topic_contact, WrenchStamped),
+                    (w.topic_slip, Float64MultiArray)]
+        out.append((DIAGNOSTICS_TOPIC, DiagnosticArray))
+        return out
+
+    def handle(self, topic: str, msg) -> list[tuple[str, Any]]:
+        """Feed one message of an input topic (relative name, see input_topics)."""
+        if not hasattr(self, "_handlers"):
+            self._handlers = {t.topic: t.handler for t in self.input_topics()}
+        try:
+            h = self._handlers[topic.lstrip("/")]
+        except KeyError:
+            raise KeyError(f"'{topic}' is not an input topic of the {self.layout} layout "
+                           f"({', '.join(self._handlers)})") from None
+        return h(msg)
+
+    # ------------------------------------------------------------------ per-wheel layout
+    def on_road(self, wheel: str, msg) -> list:
+        w = self.wheels_by_name[wheel]
+        try:
+            road = ma.road_from_pose(msg)
+            _, frame = ma.header_info(msg)
+            if road.ok:
+                w.road, w.road_frame = road, frame
+            else:
+                w.reject(f"road: {road.reason}")
+        except Exception as e:  # never crash on input
+            w.reject(f"road: internal error: {_one_line(e)}")
+        return []
+
+    @staticmethod
+    def _stamp_reason(last_ns, stamp_ns) -> str:
+        if last_ns is None:
+            return ""
+        if stamp_ns == last_ns:
+            return STAMP_REPEATS
+        if stamp_ns < last_ns:
+            return STAMP_BACKWARDS
+        return ""
+
+    def _road_for(self, frame: str, road, road_frame) -> tuple[ma.RoadPlane, str]:
+        if road is None:
+            return self._flat, ""
+        if road_frame and frame and road_frame != frame:
+            return road, f"road frame '{road_frame}' differs from wheel frame '{frame}'"
+        return road, ""
+
+    def on_odom(self, wheel: str, msg) -> list:
+        w = self.wheels_by_name[wheel]
+        out: list = []
+        stamp = msg.header.stamp
+        frame = ""
+        try:
+            stamp_ns, frame = ma.header_info(msg)
+            w.received(stamp_ns)
+            st = ma.odometry_to_state(msg, self.twist_in_child)
+            reason = st.reason if not st.ok else self._stamp_reason(w.last_ns, stamp_ns)
+            if reason == STAMP_BACKWARDS:
+                w.last_ns, w.reinit = stamp_ns, True
+            road, why = self._road_for(frame, w.road, w.road_frame)
+            reason = reason or why
+            if reason:
+                w.reject(reason)
+                self._zero(out, w, stamp, frame)
+                return out
+            dt = 0.0 if (w.last_ns is None or w.reinit) else (stamp_ns - w.last_ns) * 1e-9
+            self._apply_pending()
+            resets0 = _stats_value(w.tire, "resets")
+            res = w.tire.step(WheelInput(
+                position=st.position[None], orientation=st.orientation[None],
+                velocity=st.velocity[None], angular_velocity=st.angular_velocity[None],
+                road_point=road.point[None], road_normal=road.normal[None],
+                mu=self._mu[w.index:w.index + 1].copy(), valid=np.ones(1, bool)), dt)
+            w.last_ns, w.reinit = stamp_ns, False
+            w.count("resets", max(0, _stats_value(w.tire, "resets") - resets0))
+            self._row(out, w, res, 0, stamp, frame)
+        except Exception as e:  # never crash on input
+            out = []
+            self._internal_error(out, w, e, stamp, frame)
+        return out
+
+    # ------------------------------------------------------------------ aggregated layout
+    def on_road_contacts(self, msg) -> list:
+        try:
+            _, frame = ma.header_info(msg)
+            for name, road in ma.roads_from_multidof(msg).items():
+                w = self.wheels_by_name.get(name)
+                if w is None:
+                    self._count_unknown(name, "road_contacts")
+                elif road.ok:
+                    self.agg_roads[name] = (road, frame)
+                else:
+                    w.reject(f"road: {road.reason}")
+        except Exception as e:
+            self._node_last_reason = f"road_contacts: internal error: {_one_line(e)}"
+            self._node_window["rejected"] += 1
+        return []
+
+    def _count_unknown(self, name: str, topic: str):
+        self._node_window["unknown_wheel_names"] += 1
+        self._node_window["rejected"] += 1
+        self._node_total["unknown_wheel_names"] += 1
+        self._node_last_reason = f"unknown wheel name '{name}' in {topic}"
+
+    def on_wheel_states(self, msg) -> list:
+        out: list = []
+        stamp = msg.header.stamp
+        frame = ""
+        try:
+            stamp_ns, frame = ma.header_info(msg)
+            states = ma.multidof_to_states(msg, self.twist_in_child)
+            for name in states:
+                if name not in self.wheels_by_name:
+                    self._count_unknown(name, "wheel_states")
+            stamp_reason = self._stamp_reason(self._agg_last_ns, stamp_ns)
+            if stamp_reason == STAMP_BACKWARDS:
+                self._agg_last_ns, self._agg_reinit = stamp_ns, True
+            n = len(self.wheels)
+            pos, vel, omg, rp = (np.zeros((n, 3)) for _ in range(4))
+            quat = np.tile([0.0, 0.0, 0.0, 1.0], (n, 1))
+            normal = np.tile([0.0, 0.0, 1.0], (n, 1))
+            reasons = [""] * n
+            for w in self.wheels:
+                i = w.index
+                w.received(stamp_ns)
+                st = states.get(w.name)
+                if stamp_reason:
+                    reasons[i] = stamp_reason
+                elif st is None:
+                    reasons[i] = "wheel missing from wheel_states"
+                elif not st.ok:
+                    reasons[i] = st.reason
+                else:
+                    road, rframe = self.agg_roads.get(w.name, (None, ""))
+                    road, why = self._road_for(frame, road, rframe)
+                    reasons[i] = why
+                    if not why:
+                        pos[i], quat[i], vel[i], omg[i] = (st.position, st.orientation,
+                                                           st.velocity, st.angular_velocity)
+                        rp[i], normal[i] = road.point, road.normal
+            valid = np.array([not r for r in reasons])
+            if not valid.any():
+                for w in self.wheels:
+                    w.reject(reasons[w.index])
+                    self._zero(out, w, stamp, frame)
+                return out
+            last = self._agg_last_ns
+            dt = 0.0 if (last is None or self._agg_reinit) else (stamp_ns - last) * 1e-9
+            self._apply_pending()
+            resets0 = _stats_value(self._tire, "resets")
+            res = self._tire.step(WheelInput(
+                position=pos, orientation=quat, velocity=vel, angular_velocity=omg,
+                road_point=rp, road_normal=normal, mu=self._mu.copy(), valid=valid), dt)
+            self._agg_last_ns, self._agg_reinit = stamp_ns, False
+            resets = max(0, _stats_value(self._tire, "resets") - resets0)
+            for w in self.wheels:
+                if reasons[w.index]:
+                    w.reject(reasons[w.index])
+                    self._zero(out, w, stamp, frame)
+                else:
+                    w.count("resets", resets)
+                    self._row(out, w, res, w.index, stamp, frame)
+        except Exception as e:  # never crash on input
+            out = []
+            for w in self.wheels:
+                self._internal_error(out, w, e, stamp, frame)
+        return out
+
+    # ------------------------------------------------------------------ outputs
+    def _internal_error(self, out: list, w: _Wheel, e: Exception, stamp, frame):
+        w.reject(f"internal error: {_one_line(e)}")
+        self._log_throttled("error", f"wheel {w.name}: {type(e).__name__}: {_one_line(e)}",
+                            5.0)
+        try:
+            self._zero(out, w, stamp, frame)
+        except Exception:
+            pass
+
+    def _log_throttled(self, level: str, text: str, period: float):
+        now = time.monotonic()
+        key = level                    # one throttle per level, like one rclpy call site
+        if now - self._throttle.get(key, -math.inf) >= period:
+            self._throttle[key] = now
+            getattr(self.log, level)(text)
+
+    def _zero(self, out: list, w: _Wheel, stamp, frame: str):
+        z3 = (0.0, 0.0, 0.0)
+        out.append((w.topic_wrench, ma.wrench_stamped(stamp, frame, z3, z3).msg))
+        out.append((w.topic_contact, ma.contact_wrench_stamped(
+            stamp, w.contact_frame, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0).msg))
+        belt = (0.0,) * len(ma.BELT_FIELDS) if self._belt else None
+        out.append((w.topic_slip, ma.slip_state_array([0.0] * len(ma.SLIP_FIELDS), belt).msg))
+
+    def _row(self, out: list, w: _Wheel, res, i: int, stamp, frame: str):
+        if not bool(res.ok[i]):
+            w.reject("input unusable by the model (e.g. wheel lying flat, bad road normal)")
+            self._zero(out, w, stamp, frame)
+            return
+        force, torque = res.force[i], res.torque[i]
+        W = [float(getattr(res, k)[i]) for k in ("Fx", "Fy", "Fz", "Mx", "My", "Mz")]
+        slip = {k: float(getattr(res, k)[i]) for k in ma.SLIP_FIELDS if k != "in_contact"}
+        slip["in_contact"] = 1.0 if bool(res.in_contact[i]) else 0.0
+        if not (np.all(np.isfinite(force)) and np.all(np.isfinite(torque))
+                and all(math.isfinite(x) for x in W)
+                and all(math.isfinite(x) for x in slip.values())):
+            w.count("nonfinite_replaced")
+            w.reasons["non-finite model output"] = w.reasons.get("non-finite model output", 0) + 1
+            w.last_reason = "non-finite model output"
+            self._zero(out, w, stamp, frame)
+            return
+        out.append((w.topic_wrench, ma.wrench_stamped(stamp, frame, force, torque).msg))
+        out.append((w.topic_contact, ma.contact_wrench_stamped(stamp, w.contact_frame, *W).msg))
+        belt = res.belt[i].tolist() if res.belt is not None else None
+        out.append((w.topic_slip, ma.slip_state_array(slip, belt).msg))
+        if int(res.clipped[i]):
+            w.count("clipped")
+        if not slip["in_contact"]:
+            w.count("airborne")
+        else:
+            vx = float(res.Vx[i])
+            if abs(vx) < self._vxlow:
+                w.count("low_speed")
+            if vx < 0.0:
+                w.count("reversing")
+
+    # ------------------------------------------------------------------ diagnostics
+    def wheel_stats(self, window_s: float) -> dict[str, dict]:
+        """Per-wheel statistics of the current window (window_s long so far) and since
+        start."""
+        span = max(float(window_s), 1e-9)
+        out = {}
+        for w in self.wheels:
+            s = dict(w.window)
+            s["input_rate_hz"] = w.window["inputs"] / span
+            s["max_stamp_gap_s"] = w.max_gap_ns * 1e-9
+            for k, v in w.total.items():
+                s[f"{k}_total"] = v
+            if w.last_reason:
+                s["last_reason"] = w.last_reason
+            if w.reasons:
+                s["reasons"] = dict(w.reasons)
+            out[w.name] = s
+        return out
+
+    def node_stats(self) -> dict:
+        s = dict(self._node_window)
+        s.update({f"{k}_total": v for k, v in self._node_total.items()})
+        s.update(layout=self.layout, use_mode=self.use_mode_used,
+                 tire_property_file=self.tir_path)
+        if self.executor_name:
+            s["executor"] = self.executor_name
+        if self._node_last_reason:
+            s["last_reason"] = self._node_last_reason
+        return s
+
+    def diagnostics(self, stamp, window_s: float) -> list[tuple[str, Any]]:
+        """[('/diagnostics', DiagnosticArray)] of the window just ended (window_s long),
+        stamped `stamp` (builtin_interfaces/Time or int ns); starts a new window."""
+        try:
+            arr = ma.diagnostic_array(stamp, self.wheel_stats(window_s), self.node_stats(),
+                                      prefix=self.node_name)
+        finally:
+            for w in self.wheels:
+                w.new_window()
+            self._node_window = dict.fromkeys(self._node_window, 0)
+        return [(DIAGNOSTICS_TOPIC, arr)]
+
+    def info_line(self) -> str:
+        return (f"PAC2002 tire '{self.tir_path}' (USE_MODE {self.use_mode_used}), "
+                f"{self.layout} layout, wheels {', '.join(w.name for w in self.wheels)}")

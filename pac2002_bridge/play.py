@@ -1,0 +1,327 @@
+"""`pac2002-play` and `pac2002-record`: bag replay and recording without `ros2 bag`.
+
+    pac2002-play BAG [--rate R] [--topics T ...] [--clock | --no-clock] [--wait S]
+        Publishes the bag's messages into the running graph at their recorded timing (bag
+        time, divided by --rate; 0 = as fast as possible), as raw CDR bytes (rclpy publishes
+        bytes as they are: no decoding). With --clock (the default) a rosgraph_msgs/Clock with
+        the bag time is published on /clock before every message whose bag time is later
+        than the last clock sent (messages of one time step share one clock), so a node with
+        use_sim_time follows the bag; /clock messages stored in the bag are then skipped.
+        The whole selection is loaded into memory first (rig bags are a few MB), the
+        publishers are created and it waits up to --wait s for subscribers.
+
+    pac2002-record OUT_BAG [--topics T ...] [--duration S] [--storage sqlite3|mcap]
+                   [--namespace NS]
+        Records topics with raw subscriptions and stores the CDR bytes as received, the way
+        `ros2 bag record` does: payloads serialised by rclpy's serialize_message can carry
+        uninitialised padding that rosbags' strict reader rejects, the middleware's bytes do
+        not (docs: shared notes "Bags"). Bag time = receive time (time.time_ns(), the system
+        clock). Without --topics it records the PAC2002 node's outputs: every
+        <ns>/wheels/<name>/{wrench,contact_wrench,slip} topic and /diagnostics, subscribing
+        to topics as they appear. Stops after --duration s (from the start) or on
+        SIGINT/SIGTERM, then writes the bag.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import signal
+import sys
+import threading
+import time
+from pathlib import Path
+
+OUTPUT_PATTERN = re.compile(r"^(/.*)?/wheels/[A-Za-z][A-Za-z0-9_]*/(wrench|contact_wrench|slip)$")
+CLOCK_TOPIC = "/clock"
+
+
+def _qos(depth=1000):
+    from rclpy.qos import QoSProfile
+    return QoSProfile(depth=depth)
+
+
+# ---------------------------------------------------------------------------- play
+def play(path, rate: float = 1.0, topics=None, clock: bool = True, wait: float = 2.0,
+         context=None, node_name: str = "pac2002_play", log=print,
+         deadline: float | None = None) -> dict:
+    """Publish a bag into the running graph (rclpy initialised in `context`). Returns
+    {"messages": n, "clocks": n, "wall_s": s, "topics": {topic: n}}."""
+    from rclpy.node import Node
+    from rosgraph_msgs.msg import Clock
+
+    import msg_adapters as ma
+    from pac2002_bridge.bags import rclpy_class, read_raw
+
+    if not rate >= 0.0:
+        raise ValueError(f"rate must be >= 0, got {rate}")
+    items = [r for r in read_raw(path, topics) if not (clock and r[0] == CLOCK_TOPIC)]
+    node = Node(node_name, context=context)
+    out = {"messages": 0, "clocks": 0, "wall_s": 0.0, "topics": {}}
+    try:
+        pubs = {}
+        for topic, msgtype, _, _ in items:
+            if topic not in pubs:
+                pubs[topic] = node.create_publisher(rclpy_class(msgtype), topic, _qos())
+        clock_pub = node.create_publisher(Clock, CLOCK_TOPIC, _qos(10)) if clock else None
+        end = time.monotonic() + max(wait, 0.0)
+        while time.monotonic() < end and not all(p.get_subscription_count() for p in pubs.values()):
+            time.sleep(0.05)
+        idle = [t for t, p in pubs.items() if not p.get_subscription_count()]
+        if idle and wait > 0:
+            log(f"pac2002-play: no subscriber (yet) on {', '.join(idle)}")
+        if not items:
+            return out
+        fast = rate == 0.0 or rate == float("inf")
+        t0 = time.perf_counter()
+        b0 = items[0][2]
+        last_clock = None
+        for topic, _, stamp, data in items:
+            if deadline is not None and time.monotonic() > deadline:
+                log("pac2002-play: deadline reached, stopping early")
+                break
+            if not fast:
+                target = t0 + (stamp - b0) * 1e-9 / rate
+                now = time.perf_counter()
+                if target > now:
+                    time.sleep(target - now)
+            if clock_pub is not None and (last_clock is None or stamp > last_clock):
+                clock_pub.publish(ma.clock(stamp))
+                last_clock = stamp
+                out["clocks"] += 1
+            pubs[topic].publish(data)
+            out["messages"] += 1
+            out["topics"][topic] = out["topics"].get(topic, 0) + 1
+        out["wall_s"] = time.perf_counter() - t0
+    finally:
+        node.destroy_node()
+    return out
+
+
+def main(argv=None) -> int:
+    """pac2002-play."""
+    ap = argparse.ArgumentParser(prog="pac2002-play", description="Publish a bag's messages "
+                                 "into the running graph at their recorded timing.")
+    ap.add_argument("bag")
+    ap.add_argument("--rate", type=float, default=1.0, help="time factor (2: twice as fast; "
+                    "0: as fast as possible)")
+    ap.add_argument("--topics", nargs="+", default=None, help="only these topics")
+    g = ap.add_mutually_exclusive_group()
+    g.add_argument("--clock", dest="clock", action="store_true", default=True,
+                   help="publish /clock with the bag time before each message (default)")
+    g.add_argument("--no-clock", dest="clock", action="store_false")
+    ap.add_argument("--wait", type=float, default=2.0,
+                    help="wait this long for subscribers before playing [s]")
+    args = ap.parse_args(argv)
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    from pac2002_bridge.bags import BagError
+    try:
+        rclpy.init()
+    except Exception as e:
+        print(f"pac2002-play: cannot initialise ROS: {e}", file=sys.stderr)
+        return 1
+    try:
+        r = play(args.bag, args.rate, args.topics, args.clock, args.wait)
+        print(f"pac2002-play: published {r['messages']} messages on {len(r['topics'])} topics"
+              f" ({r['clocks']} clock) in {r['wall_s']:.2f} s")
+        return 0
+    except (BagError, ValueError, TypeError) as e:
+        print(f"pac2002-play: {e}", file=sys.stderr)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 130
+    finally:
+        rclpy.try_shutdown()
+
+
+# ---------------------------------------------------------------------------- record
+def write_raw_bag(path, records, storage: str = "sqlite3") -> dict[str, int]:
+    """Write (topic, msgtype, stamp_ns, cdr_bytes) records, as received, into a new bag.
+    Returns {topic: count}."""
+    from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                    QosReliability, QosTime)
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    from pac2002_bridge.bags import STORAGES, BagError, typestore
+    path = Path(path)
+    if storage not in STORAGES:
+        raise BagError(f"{path}: storage must be one of {STORAGES}, got '{storage}'")
+    if path.exists():
+        raise BagError(f"{path}: exists already (a bag is written into a new directory)")
+    inf = QosTime(9223372036, 854775807)
+    qos = Qos(QosHistory.KEEP_LAST, 10, QosReliability.RELIABLE, QosDurability.VOLATILE,
+              inf, inf, QosLiveliness.AUTOMATIC, inf, False)
+    ts = typestore()
+    writer = Writer(path, version=9, storage_plugin=StoragePlugin.SQLITE3 if storage == "sqlite3"
+                    else StoragePlugin.MCAP)
+    conns, counts = {}, {}
+    writer.open()
+    try:
+        for topic, msgtype, stamp, data in records:
+            c = conns.get(topic)
+            if c is None:
+                c = conns[topic] = writer.add_connection(topic, msgtype, typestore=ts,
+                                                         offered_qos_profiles=[qos])
+            writer.write(c, int(stamp), bytes(data))
+            counts[topic] = counts.get(topic, 0) + 1
+    except Exception as e:
+        try:
+            writer.close()
+        except Exception:
+            pass
+        raise BagError(f"{path}: cannot write: {e}") from e
+    writer.close()
+    return counts
+
+
+class Recorder:
+    """Raw subscriptions on a node; `records` holds (topic, msgtype, receive_ns, bytes)."""
+
+    def __init__(self, node, topics=None, namespace: str = "", log=print):
+        self.node, self.log = node, log
+        self.explicit = list(topics) if topics else None
+        ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
+        self.prefix = ns
+        self.records: list = []
+        self.subs: dict[str, object] = {}
+        self._lock = threading.Lock()
+
+    def wanted(self, topic: str) -> bool:
+        if self.explicit is not None:
+            return topic in self.explicit
+        if topic == "/diagnostics":
+            return True
+        if not OUTPUT_PATTERN.match(topic):
+            return False
+        return not self.prefix or topic.startswith(self.prefix + "/wheels/")
+
+    def discover(self) -> list[str]:
+        """Subscribe to wanted topics that appeared in the graph; returns the new ones."""
+        from pac2002_bridge.bags import rclpy_class
+        new = []
+        for topic, types in self.node.get_topic_names_and_types():
+            if topic in self.subs or not self.wanted(topic) or not types:
+                continue
+            msgtype = types[0]
+            try:
+                cls = rclpy_class(msgtype)
+            except TypeError as e:
+                self.log(f"pac2002-record: skipping {topic}: {e}")
+                self.subs[topic] = None
+                continue
+            self.subs[topic] = self.node.create_subscription(
+                cls, topic, lambda data, t=topic, mt=msgtype: self._on(t, mt, data), _qos(),
+                raw=True)
+            new.append(topic)
+        return new
+
+    def _on(self, topic, msgtype, data):
+        self.records.append((topic, msgtype, time.time_ns(), data))
+
+    @property
+    def topics(self) -> list[str]:
+        return sorted(t for t, s in self.subs.items() if s is not None)
+
+
+def record(path, topics=None, duration: float | None = None, storage: str = "sqlite3",
+           namespace: str = "", context=None, stop: threading.Event | None = None,
+           log=print, ready=None, node_name: str = "pac2002_record",
+           discover_period: float = 0.25) -> dict[str, int]:
+    """Record until `duration` s passed or `stop` is set (or the context shuts down), then
+    write the bag. `ready(topics)` is called whenever new topics are subscribed. Returns
+    {topic: count} (topics discovered but silent are not in the bag)."""
+    from rclpy.node import Node
+
+    from pac2002_ros.node import make_executor
+    node = Node(node_name, context=context)
+    executor, _ = make_executor(context=context)
+    executor.add_node(node)
+    rec = Recorder(node, topics, namespace, log)
+    stop = stop or threading.Event()
+    t_end = None if duration is None else time.monotonic() + float(duration)
+    ctx = context
+    try:
+        next_scan = 0.0
+        while not stop.is_set() and (ctx is None or ctx.ok()):
+            now = time.monotonic()
+            if t_end is not None and now >= t_end:
+                break
+            if now >= next_scan:
+                if rec.discover():
+                    # EventsExecutor: re-add the node so it sees the new subscriptions
+                    executor.remove_node(node)
+                    executor.add_node(node)
+                    if ready is not None:
+                        ready(rec.topics)
+                next_scan = now + discover_period
+            timeout = 0.05 if t_end is None else max(0.0, min(0.05, t_end - now))
+            executor.spin_once(timeout_sec=timeout)
+    finally:
+        try:
+            executor.remove_node(node)
+        except Exception:
+            pass
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+    if not rec.records:
+        log(f"pac2002-record: nothing received on {', '.join(rec.topics) or '(no topics)'}")
+    return write_raw_bag(path, rec.records, storage)
+
+
+def record_main(argv=None) -> int:
+    """pac2002-record."""
+    ap = argparse.ArgumentParser(prog="pac2002-record", description="Record topics (by "
+                                 "default the PAC2002 node's outputs) into a bag, raw.")
+    ap.add_argument("bag", help="output bag directory (must not exist)")
+    ap.add_argument("--topics", nargs="+", default=None,
+                    help="topics to record (default: <ns>/wheels/*/{wrench,contact_wrench,"
+                         "slip} and /diagnostics)")
+    ap.add_argument("--duration", type=float, default=None, help="stop after S seconds")
+    ap.add_argument("--storage", choices=("sqlite3", "mcap"), default="sqlite3")
+    ap.add_argument("--namespace", default="", help="only the node's outputs under NS")
+    args = ap.parse_args(argv)
+    if Path(args.bag).exists():
+        print(f"pac2002-record: {args.bag} exists already", file=sys.stderr)
+        return 1
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    from rclpy.signals import SignalHandlerOptions
+
+    from pac2002_bridge.bags import BagError
+    stop = threading.Event()
+    try:
+        rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as e:
+        print(f"pac2002-record: cannot initialise ROS: {e}", file=sys.stderr)
+        return 1
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+
+    def ready(topics):
+        print(f"pac2002-record: recording {len(topics)} topics: {' '.join(topics)}", flush=True)
+
+    try:
+        counts = record(args.bag, args.topics, args.duration, args.storage, args.namespace,
+                        stop=stop, ready=ready)
+        print(f"pac2002-record: wrote {sum(counts.values())} messages on {len(counts)} topics "
+              f"to {args.bag}", flush=True)
+        return 0
+    except BagError as e:
+        print(f"pac2002-record: {e}", file=sys.stderr)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 130
+    finally:
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "record":
+        sys.exit(record_main(sys.argv[2:]))
+    if len(sys.argv) > 1 and sys.argv[1] == "play":
+        sys.exit(main(sys.argv[2:]))
+    sys.exit(main())
