@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 import pytest
+from ros_env import isolated_context
 
 import rclpy
 from builtin_interfaces.msg import Time
@@ -31,21 +32,8 @@ RE = 0.335                   # approximate rolling radius used to set the spin r
 
 @pytest.fixture(scope="module")
 def ctx():
-    keys = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")
-    old = {k: os.environ.get(k) for k in keys}
-    os.environ["ROS_DOMAIN_ID"] = str(DOMAIN_ID)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
+    with isolated_context(DOMAIN_ID) as context:
         yield context
-    finally:
-        rclpy.try_shutdown(context=context)
-        for k, v in old.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 # ---------------------------------------------------------------------------- helpers

@@ -3,7 +3,6 @@ and the live node against the offline replay.
 
 The shipped bags in test/data/ (made by test/data/make_bags.py) are the regression
 reference: replaying the inputs must reproduce the *_expected bags."""
-import os
 import random
 import shutil
 import subprocess
@@ -268,22 +267,9 @@ def test_compare_reports_counts_and_missing_topics(tmp_path):
 # ---------------------------------------------------------------------------- live node
 @pytest.fixture(scope="module")
 def ros_ctx():
-    import rclpy
-    keys = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")
-    old = {k: os.environ.get(k) for k in keys}
-    os.environ["ROS_DOMAIN_ID"] = str(DOMAIN_ID)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
+    from ros_env import isolated_context
+    with isolated_context(DOMAIN_ID) as context:
         yield context
-    finally:
-        rclpy.try_shutdown(context=context)
-        for k, v in old.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 def _spin_until(ex, pred, timeout=10.0, what="the graph"):

@@ -1,15 +1,14 @@
 """State messages (msg_adapters.states) round trips, pac2002-rig bags, live rig / play /
 record in a graph of this process (own ROS_DOMAIN_ID, localhost), and a short demo run."""
 import math
-import os
 import random
 import threading
 import time
 
 import numpy as np
 import pytest
+from ros_env import isolated_context
 
-import rclpy
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -147,21 +146,8 @@ def test_rig_bag_aggregated_mcap_via_cli(tmp_path, capsys):
 # ---------------------------------------------------------------------------- live graph
 @pytest.fixture(scope="module")
 def ctx():
-    keys = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")
-    old = {k: os.environ.get(k) for k in keys}
-    os.environ["ROS_DOMAIN_ID"] = str(DOMAIN_ID)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
+    with isolated_context(DOMAIN_ID) as context:
         yield context
-    finally:
-        rclpy.try_shutdown(context=context)
-        for k, v in old.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 class Listener:
