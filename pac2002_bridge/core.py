@@ -364,6 +364,9 @@ class TireCore:
                  logger=None):
         self.node_name = node_name
         self.executor_name = ""
+        # wanted(topic) -> bool: the live node skips building outputs nobody subscribes to;
+        # None (offline replay): every output is built
+        self.wanted = None
         self.log = logger if logger is not None else _Logger()
         self._throttle: dict[str, float] = {}
         self._lock = threading.Lock()
@@ -785,12 +788,16 @@ class TireCore:
             getattr(self.log, level)(text)
 
     def _zero(self, out: list, w: _Wheel, stamp, frame: str):
+        want = self.wanted
         z3 = (0.0, 0.0, 0.0)
-        out.append((w.topic_wrench, ma.wrench_stamped(stamp, frame, z3, z3).msg))
-        out.append((w.topic_contact, ma.contact_wrench_stamped(
-            stamp, w.contact_frame, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0).msg))
-        belt = (0.0,) * len(ma.BELT_FIELDS) if self._belt else None
-        out.append((w.topic_slip, ma.slip_state_array([0.0] * len(ma.SLIP_FIELDS), belt).msg))
+        if want is None or want(w.topic_wrench):
+            out.append((w.topic_wrench, ma.wrench_stamped(stamp, frame, z3, z3).msg))
+        if want is None or want(w.topic_contact):
+            out.append((w.topic_contact, ma.contact_wrench_stamped(
+                stamp, w.contact_frame, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0).msg))
+        if want is None or want(w.topic_slip):
+            belt = (0.0,) * len(ma.BELT_FIELDS) if self._belt else None
+            out.append((w.topic_slip, ma.slip_state_array([0.0] * len(ma.SLIP_FIELDS), belt).msg))
 
     def _row(self, out: list, w: _Wheel, res, i: int, stamp, frame: str):
         if not bool(res.ok[i]):
@@ -809,10 +816,14 @@ class TireCore:
             w.last_reason = "non-finite model output"
             self._zero(out, w, stamp, frame)
             return
-        out.append((w.topic_wrench, ma.wrench_stamped(stamp, frame, force, torque).msg))
-        out.append((w.topic_contact, ma.contact_wrench_stamped(stamp, w.contact_frame, *W).msg))
-        belt = res.belt[i].tolist() if res.belt is not None else None
-        out.append((w.topic_slip, ma.slip_state_array(slip, belt).msg))
+        want = self.wanted
+        if want is None or want(w.topic_wrench):
+            out.append((w.topic_wrench, ma.wrench_stamped(stamp, frame, force, torque).msg))
+        if want is None or want(w.topic_contact):
+            out.append((w.topic_contact, ma.contact_wrench_stamped(stamp, w.contact_frame, *W).msg))
+        if want is None or want(w.topic_slip):
+            belt = res.belt[i].tolist() if res.belt is not None else None
+            out.append((w.topic_slip, ma.slip_state_array(slip, belt).msg))
         if int(res.clipped[i]):
             w.count("clipped")
         if not slip["in_contact"]:

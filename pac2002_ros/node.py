@@ -75,6 +75,8 @@ from pac2002_bridge.core import (  # noqa: F401  (re-exported names of the forme
     VALID_USE_MODES, ParameterError, StartupError, TireCore, _one_line, check_static,
     resolve_tir, scaling_range)
 
+INPUT_DEPTH = 100     # state topics: a burst of a few ms at kHz rates is not dropped
+
 __all__ = ["DEFAULT_WHEELS", "FRICTION_MAX", "LAYOUTS", "NODE_NAME", "POSITIVE_FACTORS",
            "PRESSURE_MAX", "Pac2002Node", "SCALING_DESCRIPTIONS", "SHIFT_FACTORS",
            "STAMP_BACKWARDS", "STAMP_REPEATS", "StartupError", "VALID_USE_MODES", "main",
@@ -136,14 +138,17 @@ class Pac2002Node(Node):
             self.get_logger().warn(f"ignoring unknown parameters: {', '.join(unknown)}")
 
     def _create_interfaces(self):
+        """Publishers, subscriptions (QoS overridable by parameters) and the diagnostics timer."""
         qos = QoSProfile(depth=10)
         opts = QoSOverridingOptions.with_default_policies
-        self._pubs = {topic: self.create_publisher(msg_type, topic, qos,
-                                                   qos_overriding_options=opts())
-                      for topic, msg_type in self.core.output_topics()}
+        self._pubs = pubs = {topic: self.create_publisher(msg_type, topic, qos,
+                                                          qos_overriding_options=opts())
+                             for topic, msg_type in self.core.output_topics()}
+        # per-wheel outputs that nobody subscribes to are neither built nor published
+        self.core.wanted = lambda topic: pubs[topic].get_subscription_count() > 0
         self._subs = []
         for it in self.core.input_topics():
-            depth = QoSProfile(depth=1) if it.kind == "road" else qos
+            depth = QoSProfile(depth=1) if it.kind == "road" else QoSProfile(depth=INPUT_DEPTH)
             self._subs.append(self.create_subscription(
                 it.msg_type, it.topic, lambda m, h=it.handler: self._publish(h(m)), depth,
                 qos_overriding_options=opts()))
