@@ -71,8 +71,12 @@ def turn_slip_zeta(P, L: Load, kappa, alpha, phi, xp) -> Zeta:
     z3 = xp.cos(xp.atan(P["PKYP1"] * R0 * R0 * phi * phi))                                 # (64)
     z5 = xp.cos(xp.atan(P["QDTP1"] * R0 * phi))                                            # (73)
     z6 = xp.cos(xp.atan(P["QBRP1"] * R0 * phi))                                            # (77)
-    eps_gamma = P["PECP1"] * (1.0 + P["PECP2"] * dfz)                                      # (68)
-    return Zeta(0.0, z1, z2, z3, z5, z6, eps_gamma)
+    return Zeta(0.0, z1, z2, z3, z5, z6, camber_reduction(P, dfz))
+
+
+def camber_reduction(P, dfz):
+    """(68) eps_gamma = pecp1 (1 + pecp2 dfz)."""
+    return P["PECP1"] * (1.0 + P["PECP2"] * dfz)
 
 
 class Longitudinal(NamedTuple):

@@ -191,7 +191,7 @@ def steady_state(tp: TireParams, Fz, kappa, alpha, gamma=0.0, Vx=None, phi=0.0,
         if P.get("IP_NOM", 0.0) > 0.0 and min(cols_in[6]) <= 0.0:
             raise ValueError("steady_state: pressure must be > 0")
         points = list(zip(*cols_in))
-        counts = _clip_counts_points(tp, points)
+        counts = clip_counts_points(tp, points)
         rows = [_point(tp, P, *pt, digit, mode) for pt in points]
         cols = [np.array([r[k] for r in rows], float).reshape(shape) for k in range(13)]
         return SteadyState(*cols, n_clipped=counts.pop("any"), clipped=counts)
@@ -209,7 +209,7 @@ def steady_state(tp: TireParams, Fz, kappa, alpha, gamma=0.0, Vx=None, phi=0.0,
         for lo in range(0, size, BLOCK):
             fz, k, a, g, vx, ph, p = (x[lo:lo + BLOCK] for x in flat)
             out = (*evaluate(tp, P, fz, k, a, g, vx, ph, p, digit, NP, scale_low_speed=mode < 10),
-                   *_relaxation(tp, P, fz, g, p, NP))
+                   *relaxation(tp, P, fz, g, p, NP))
             for col, o in zip(cols, out):
                 col[lo:lo + BLOCK] = o
     return SteadyState(*(c.reshape(shape) for c in cols), n_clipped=counts.pop("any"), clipped=counts)
@@ -221,7 +221,7 @@ SCALAR_MAX_POINTS = 16
 INPUT_NAMES = ("Fz", "kappa", "alpha", "gamma", "Vx", "phi", "pressure")
 
 
-def _relaxation(tp, P, Fz, gamma, pressure, xp):
+def relaxation(tp, P, Fz, gamma, pressure, xp):
     *_, gmin, gmax, fzmin, fzmax = limits(tp)
     Fz_c = xp.clip(Fz, max(fzmin, 1e-9), fzmax)
     return mf.relaxation_lengths(P, mf.load_terms(P, Fz_c, pressure), xp.clip(gamma, gmin, gmax), xp)
@@ -230,14 +230,14 @@ def _relaxation(tp, P, Fz, gamma, pressure, xp):
 def _point(tp, P, Fz, kappa, alpha, gamma, Vx, phi, pressure, digit, mode):
     return (*evaluate(tp, P, Fz, kappa, alpha, gamma, Vx, phi, pressure, digit, SCALAR,
                       scale_low_speed=mode < 10),
-            *_relaxation(tp, P, Fz, gamma, pressure, SCALAR))
+            *relaxation(tp, P, Fz, gamma, pressure, SCALAR))
 
 
 def default_pressure(P) -> float:
     return P.get("IP", P.get("IP_NOM", 0.0))
 
 
-def _clip_counts_points(tp: TireParams, points) -> dict:
+def clip_counts_points(tp: TireParams, points) -> dict:
     """clip_counts for a few points given as (Fz, kappa, alpha, gamma, ...) tuples."""
     kmin, kmax, amin, amax, gmin, gmax, fzmin, fzmax = limits(tp)
     n = {"kappa": 0, "alpha": 0, "gamma": 0, "Fz": 0, "any": 0}

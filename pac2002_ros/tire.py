@@ -18,7 +18,7 @@ import numpy as np
 from . import kinematics as kin
 from . import magic_formula as mf
 from .params import SCALING_FACTORS, TireParams, load_tire
-from .steady_state import default_pressure, evaluate, limits
+from .steady_state import clip_counts_points, default_pressure, evaluate, relaxation
 from .belt import BeltState, belt_parameters
 from .contact_mass import ContactMassState, contact_parameters
 from .transient import LinearState
@@ -304,18 +304,14 @@ class Tire:
         else:
             Fz, Fz_rim, Mx_rim = Fz_given, 0.0, 0.0
         Re = vert.effective_rolling_radius(rho, Omega)
-        Vsx, Vsy = Vx - Omega * Re, Vy                                     # (1), (2)
-        speed = max(abs(Vx), V_MIN)
-        Vx_g = -speed if Vx < 0.0 else speed
-        kappa, alpha = -Vsx / Vx_g, math.atan(Vsy / speed)                 # (3), (4)
-        eps_gamma = P["PECP1"] * (1.0 + P["PECP2"] * (Fz - P["FNOMIN"] * P["LFZO"]) / (P["FNOMIN"] * P["LFZO"]))
-        phi = (psi_dot + (1.0 - eps_gamma) * Omega * math.sin(gamma)) / Vx_g   # (6)/(7), ISO
+        Vsx, Vsy, kappa, alpha, eps_gamma, spin_g, phi = self._slips(P, Fz, Vx, Vy, Omega, Re,
+                                                                     psi_dot, gamma)
         kappa_t, alpha_t, dv_dt = kappa, alpha, 0.0
         if self.contact_mass and Fz > 0.0:
             Fx, Fy, Mx, My, Mz, kappa_t, alpha_t, dv_dt = self._contact_mass_step(
-                i, tp, P, Fz, rho, gamma, Vx, Vsx, Vsy, psi_dot, Omega, eps_gamma, dt)
+                i, tp, P, Fz, rho, gamma, Vx, Vsx, Vsy, psi_dot, spin_g, eps_gamma, dt)
         elif self.transient and Fz > 0.0:
-            sk, sa = self._relaxation(tp, P, Fz, gamma)
+            sk, sa = relaxation(tp, P, Fz, gamma, self.pressure, SCALAR)
             C, (Kx, Ky) = self._wheel_C[i], self._K[i]
             low = (P["VXLOW"], C["KX"] / max(Kx, 1.0), C["KY"] / max(Ky, 1.0))
             if dt <= 0.0:
@@ -355,15 +351,10 @@ class Tire:
                 return Fz_given
             rho = max(rho, 1e-6)
         Re = vert.effective_rolling_radius(max(rho, 0.0), Omega)
-        Vsx, Vsy = Vx - Omega * Re, Vy                                     # (1), (2)
-        speed = max(abs(Vx), V_MIN)
-        Vx_g = -speed if Vx < 0.0 else speed
-        kappa, alpha = -Vsx / Vx_g, math.atan(Vsy / speed)
         Fz0p = P["FNOMIN"] * P["LFZO"]
         Fz8 = Fz_of(rho) if rho > 0.0 else 0.0
-        eps_gamma = P["PECP1"] * (1.0 + P["PECP2"] * (Fz8 - Fz0p) / Fz0p)
-        phi = (psi_dot + (1.0 - eps_gamma) * Omega * math.sin(gamma)) / Vx_g
-        spin_g = (1.0 - eps_gamma) * Omega * math.sin(gamma)
+        Vsx, Vsy, kappa, alpha, eps_gamma, spin_g, phi = self._slips(P, Fz8, Vx, Vy, Omega, Re,
+                                                                     psi_dot, gamma)
         contact = state.contact
         phi_sat = self._phi_sat(P, max(Fz8, 1.0), contact.muy, eps_gamma)
 
@@ -408,12 +399,11 @@ class Tire:
         *_, BDrp = mf.spin_moment_shape(P, L, muy, eps_gamma, SCALAR)
         return PHI_SAT_ARG / max(abs(BDrp) * P["UNLOADED_RADIUS"], 1e-9)
 
-    def _contact_mass_step(self, i, tp, P, Fz, rho, gamma, Vx, Vsx, Vsy, psi_dot, Omega,
+    def _contact_mass_step(self, i, tp, P, Fz, rho, gamma, Vx, Vsx, Vsy, psi_dot, spin_g,
                            eps_gamma, dt):
         """Advance the contact-mass states of wheel i; forces on the rim and slips."""
         state = self._states[i]
         Fz0p = P["FNOMIN"] * P["LFZO"]
-        spin_g = (1.0 - eps_gamma) * Omega * math.sin(gamma)                 # (154)
         state.setup(P, self._wheel_C[i], rho, (Fz - Fz0p) / Fz0p, self._road_model(tp, P, Fz, gamma, Vx),
                     (Vx, Vsx, Vsy, psi_dot, spin_g), self._phi_sat(P, Fz, state.muy, eps_gamma))
         if dt <= 0.0:
@@ -427,19 +417,25 @@ class Tire:
         dv_dt = state.x[4] - Vsy                                              # (144)
         return Fx, Fy, Mx, My, Mz, kappa_t, alpha_t, dv_dt
 
+    @staticmethod
+    def _slips(P, Fz, Vx, Vy, Omega, Re, psi_dot, gamma):
+        """(1)-(7) for one wheel: Vsx, Vsy, kappa, alpha, eps_gamma (68), the camber part of
+        the spin (1 - eps_gamma) Omega sin(gamma) (154) and phi (ISO form, decisions.md);
+        denominators never below V_MIN."""
+        Vsx = Vx - Omega * Re                                              # (1), (2)
+        speed = max(abs(Vx), V_MIN)
+        Vx_g = -speed if Vx < 0.0 else speed
+        Fz0p = P["FNOMIN"] * P["LFZO"]
+        eps_gamma = mf.camber_reduction(P, (Fz - Fz0p) / Fz0p)
+        spin_g = (1.0 - eps_gamma) * Omega * math.sin(gamma)
+        return (Vsx, Vy, -Vsx / Vx_g, math.atan(Vy / speed), eps_gamma, spin_g,   # (3), (4)
+                (psi_dot + spin_g) / Vx_g)                                        # (6)/(7)
+
     def _dpi(self, P) -> float:
         p0 = P.get("IP_NOM", 0.0) * P["LIP"]
         return (self.pressure - p0) / p0 if p0 > 0.0 else 0.0
 
-    def _relaxation(self, tp, P, Fz, gamma):
-        *_, gmin, gmax, fzmin, fzmax = limits(tp)
-        Fz_c = min(max(Fz, fzmin, 1e-9), fzmax)
-        L = mf.load_terms(P, Fz_c, self.pressure)
-        return mf.relaxation_lengths(P, L, min(max(gamma, gmin), gmax), SCALAR)
-
     def _clipped(self, tp, Fz, kappa, alpha, gamma) -> int:
-        kmin, kmax, amin, amax, gmin, gmax, fzmin, fzmax = limits(tp)
-        c = not (kmin <= kappa <= kmax and amin <= alpha <= amax and gmin <= gamma <= gmax
-                 and (Fz <= 0.0 or fzmin <= Fz <= fzmax))
+        c = clip_counts_points(tp, ((Fz, kappa, alpha, gamma),))["any"]
         self.stats.clipped += c
-        return int(c)
+        return c
